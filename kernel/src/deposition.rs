@@ -1,0 +1,469 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! The critical-angle (CA) deposition model of Bratberg, Radjai & Hansen, Sec. II.A, with the
+//! rules of `../shared/design/conventions.md`:
+//!
+//! 1. a disk falls along x = const (uniform random x from the drop stream) to its first contact,
+//!    found in closed form: over the disks j with |dx| < r_i + r_j, the highest
+//!    `y_j + sqrt((r_i + r_j)^2 - dx^2)`;
+//! 2. strict stick test |theta| < theta_c, theta = atan2(dx, dy) of the line j -> i;
+//! 3. otherwise it rolls downhill around j (direction sign(theta); theta == 0 exactly: a draw from
+//!    the tie stream) on the circle of radius r_i + r_j about j, to the first disk k it touches,
+//!    found in closed form as the nearest circle-circle intersection ahead of it;
+//! 4. at k: freeze if |psi| < theta_c (rule 1); freeze if j and k lie on opposite sides of the
+//!    vertical through the disk's centre (rule 2, a local minimum); otherwise roll around k in the
+//!    same direction (rule 3);
+//! 5. a disk that reaches the horizontal around its pivot leaves it and falls vertically again;
+//!    its next first contact is tested with the stick rule.
+//!
+//! Options: a flat floor (a disk touching it stops: the floor is a stable support whatever
+//! theta_c is) and side walls (a wall is never a support; rolling into one is a local minimum,
+//! since the wall is on the far side of the pivot).
+//!
+//! Exact tangency. When a disk arrives where it touches several disks at once (every site of the
+//! theta_c = 0 crystal), deciding contact by the sign of a round-off residue breaks the lattice.
+//! Here "touching now" means a centre distance within a relative [`TOUCH`] of contact, decided
+//! once per event, and a touching disk is handled by the direction of motion instead of by root
+//! finding: if the disk moves towards it, it is the next contact at once (no motion); if it moves
+//! away, only the other intersection root can be a later contact. Positions come from
+//! circle-circle intersections (a square root of a well-conditioned difference), never from `acos`
+//! near 1, so the theta_c = 0 crystal stays on its lattice to ~1e-15 d.
+//!
+//! Cost. Every query is a box of a few grid cells around the disk; the fall starts at the
+//! highest disk of the three columns below the drop and stops two rows under the best contact.
+//! The work per disk is bounded by the number of roll events, independent of the bed size.
+
+use crate::geometry::{circle_intersections, wrap, wrap_pos};
+use crate::grid::{Aabb, GridMut, GridRef, Scan};
+use crate::rng::Stream;
+use crate::storage::{BedMut, Counters, Disk};
+use core::f64::consts::FRAC_PI_2;
+use glam::DVec2;
+
+/// Relative tolerance for "touching now": centre distance <= (r_i + r_j)(1 + TOUCH).
+/// Far below the metric tolerance 1e-6 of conventions.md, far above round-off (~1e-16).
+pub const TOUCH: f64 = 1e-9;
+
+/// Relative tolerance for a grazing pass: a disk falling with |dx| >= (r_i + r_j)(1 - GRAZE)
+/// slides past j instead of landing on its side. In exact arithmetic |dx| = r_i + r_j is a
+/// tangency that cannot stop a vertical fall; in floating point it is where a disk dropping
+/// into a slot exactly one diameter wide (every vacancy of the theta_c = 0 crystal) would
+/// "land" a few ulp from the horizontal and stay wedged 3e-8 d above its lattice site.
+/// The largest overlap a pass can leave is GRAZE (r_i + r_j), far below the 1e-9 of the
+/// no-overlap tests.
+pub const GRAZE: f64 = 1e-12;
+
+/// Events (landings and roll stops) after which a deposition is stopped where it is; only a
+/// degenerate loop could reach it, and it is counted in [`Counters::event_cap`].
+pub const MAX_EVENTS: u32 = 4096;
+
+/// Something a disk can touch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Obs {
+    /// Disk `k` whose periodic image has centre `c` in the moving disk's frame.
+    Disk {
+        k: u32,
+        c: DVec2,
+        r: f64,
+    },
+    Floor,
+    WallLeft,
+    WallRight,
+}
+
+impl Obs {
+    /// Direction from the obstacle to a disk centred at `p` (not normalised).
+    fn normal_to(&self, p: DVec2) -> DVec2 {
+        match *self {
+            Obs::Disk { c, .. } => p - c,
+            Obs::Floor => DVec2::Y,
+            Obs::WallLeft => DVec2::X,
+            Obs::WallRight => DVec2::NEG_X,
+        }
+    }
+    /// Horizontal position of the obstacle relative to `p` (its side of p's vertical).
+    fn side(&self, p: DVec2) -> f64 {
+        match *self {
+            Obs::Disk { c, .. } => c.x - p.x,
+            Obs::Floor => 0.0,
+            Obs::WallLeft => -1.0,
+            Obs::WallRight => 1.0,
+        }
+    }
+    fn same(&self, o: &Obs) -> bool {
+        match (self, o) {
+            // Periodic images of one disk are a whole width (>= 4 radii) apart.
+            (Obs::Disk { k: a, c: ca, r, .. }, Obs::Disk { k: b, c: cb, .. }) => {
+                a == b && (ca.x - cb.x).abs() < *r
+            }
+            _ => core::mem::discriminant(self) == core::mem::discriminant(o),
+        }
+    }
+}
+
+enum Roll {
+    Contact(DVec2, Obs),
+    Horizontal(DVec2),
+}
+
+#[derive(Default)]
+struct Assess {
+    stick: bool,
+    floor: bool,
+    local_min: bool,
+}
+
+/// Read-only geometry of the bed during one deposition.
+struct Ctx<'b> {
+    disks: &'b [Disk],
+    grid: GridRef<'b>,
+    width: f64,
+    periodic: bool,
+    floor: bool,
+    walls: bool,
+    rmax: f64,
+    theta_c: f64,
+}
+
+impl<'b> Ctx<'b> {
+    /// Every periodic image of every disk in the box `b` (see [`GridRef::for_each_image`]).
+    #[inline]
+    fn near(&self, p: DVec2, b: Aabb, reach: f64, f: impl FnMut(DVec2, f64, u32)) {
+        self.grid.for_each_image(self.disks, p, b, reach, f);
+    }
+
+    /// First contact of a disk of radius `r` falling from `(x, y_start)` (closed form, rule 1
+    /// of the module doc). `exclude` is the pivot it just left.
+    fn fall(&self, x: f64, y_start: f64, r: f64, exclude: Option<Obs>) -> Option<(DVec2, Obs)> {
+        let mut best_y = f64::NEG_INFINITY;
+        let mut best: Option<Obs> = None;
+        if self.floor && r <= y_start + TOUCH * r {
+            best_y = r;
+            best = Some(Obs::Floor);
+        }
+        let disks = self.disks;
+        self.grid.scan_down(
+            disks,
+            Scan {
+                x,
+                reach: r + self.rmax,
+                y_cap: y_start,
+                y_floor: -2.0 * self.rmax,
+            },
+            &mut best_y,
+            |k, best_y| {
+                let d = disks[k as usize];
+                let dx = if self.periodic {
+                    wrap(x - d.x, self.width)
+                } else {
+                    x - d.x
+                };
+                let rr = r + d.r;
+                if dx.abs() < rr * (1.0 - GRAZE) {
+                    let yc = d.y + libm::sqrt(rr * rr - dx * dx);
+                    if yc <= y_start + TOUCH * rr && yc > *best_y {
+                        let o = Obs::Disk {
+                            k,
+                            c: DVec2::new(x - dx, d.y),
+                            r: d.r,
+                        };
+                        if exclude.is_none_or(|e| !e.same(&o)) {
+                            *best_y = yc;
+                            best = Some(o);
+                        }
+                    }
+                }
+            },
+        );
+        best.map(|o| (DVec2::new(x, best_y), o))
+    }
+
+    /// Rolls a disk of radius `r` at `p` around the disk `pivot` in direction `s` (+1 towards
+    /// +x) until it touches something or reaches the horizontal (rules 3 and 5).
+    fn roll(&self, pivot: Obs, p: DVec2, r: f64, s: f64) -> Roll {
+        let Obs::Disk {
+            k: kj,
+            c: cj,
+            r: rj,
+        } = pivot
+        else {
+            return Roll::Horizontal(p);
+        };
+        let rr = r + rj;
+        let d = p - cj;
+        let a0 = libm::atan2(s * d.x, d.y).max(0.0);
+        if a0 >= FRAC_PI_2 {
+            return Roll::Horizontal(p);
+        }
+        let tan0 = DVec2::new(s * libm::cos(a0), -libm::sin(a0));
+        let pend = cj + DVec2::new(s * rr, 0.0);
+        let reach = r + self.rmax;
+        let (xa, xb) = (p.x.min(pend.x) - reach, p.x.max(pend.x) + reach);
+        let (ya, yb) = (cj.y - reach, p.y + reach);
+        let mut best_a = f64::INFINITY;
+        let mut best: Option<(DVec2, Obs)> = None;
+        let mut immediate: Option<(f64, Obs)> = None;
+        let angle = |q: DVec2| libm::atan2(s * (q.x - cj.x), q.y - cj.y);
+        self.near(
+            cj,
+            Aabb {
+                x0: xa,
+                x1: xb,
+                y0: ya,
+                y1: yb,
+            },
+            rr + reach,
+            |ck, rk, k| {
+                let o = Obs::Disk { k, c: ck, r: rk };
+                if pivot.same(&o) || (k == kj && (ck - cj).length_squared() < 1e-24) {
+                    return;
+                }
+                let rik = r + rk;
+                let dp = p - ck;
+                let touching = dp.length_squared() <= (rik * (1.0 + TOUCH)) * (rik * (1.0 + TOUCH));
+                if touching {
+                    let rate = dp.dot(tan0);
+                    if rate < 0.0 {
+                        if immediate.is_none_or(|(best_rate, _)| rate < best_rate) {
+                            immediate = Some((rate, o));
+                        }
+                        return;
+                    }
+                }
+                // A path circle tangent to k's contact circle only kisses it (no crossing); its
+                // root is smeared by sqrt(eps) R, so it is a grazing pass, as in the fall.
+                let dc = (ck - cj).length();
+                if rr + rik - dc <= GRAZE * (rr + rik)
+                    || dc - (rr - rik).abs() <= GRAZE * (rr + rik)
+                {
+                    return;
+                }
+                if let Some(roots) = circle_intersections(cj, rr, ck, rik) {
+                    for q in roots {
+                        let a = angle(q);
+                        // A touching disk we move away from: its root at the start is not a contact.
+                        let lo = if touching { a0 + 1e-7 } else { a0 - 1e-12 };
+                        if a >= lo && a <= FRAC_PI_2 && a < best_a {
+                            best_a = a;
+                            best = Some((q, o));
+                        }
+                    }
+                }
+            },
+        );
+        if self.floor {
+            if p.y - r <= TOUCH * r && tan0.y < 0.0 {
+                return Roll::Contact(p, Obs::Floor);
+            }
+            let cf = (r - cj.y) / rr;
+            if (0.0..=libm::cos(a0)).contains(&cf) {
+                let a = libm::acos(cf);
+                if a < best_a {
+                    best_a = a;
+                    best = Some((DVec2::new(cj.x + s * rr * libm::sin(a), r), Obs::Floor));
+                }
+            }
+        }
+        if self.walls {
+            let (xw, wall) = if s > 0.0 {
+                (self.width - r, Obs::WallRight)
+            } else {
+                (r, Obs::WallLeft)
+            };
+            if s * (xw - p.x) <= TOUCH * r {
+                return Roll::Contact(p, wall);
+            }
+            let sw = s * (xw - cj.x) / rr;
+            if (libm::sin(a0)..=1.0).contains(&sw) {
+                let a = libm::asin(sw);
+                if a < best_a {
+                    best = Some((DVec2::new(xw, cj.y + rr * libm::cos(a)), wall));
+                }
+            }
+        }
+        if let Some((_, o)) = immediate {
+            return Roll::Contact(p, o);
+        }
+        match best {
+            Some((q, o)) => Roll::Contact(q, o),
+            None => Roll::Horizontal(pend),
+        }
+    }
+
+    /// Applies the stop rules at `p`, where the disk has just touched `event` (after rolling on
+    /// `pivot`, or landing when `pivot` is `None`). Every obstacle touching the disk counts, so
+    /// that simultaneous contacts (exact pockets, lattice sites) are decided consistently.
+    fn assess(&self, p: DVec2, r: f64, event: Obs, pivot: Option<Obs>) -> Assess {
+        let mut a = Assess::default();
+        let j0 = pivot.unwrap_or(event);
+        let side_ref = j0.side(p);
+        let check = |o: &Obs, a: &mut Assess| {
+            if *o == Obs::Floor {
+                a.floor = true;
+            }
+            let n = o.normal_to(p);
+            if libm::atan2(n.x, n.y).abs() < self.theta_c {
+                a.stick = true;
+            }
+            if !o.same(&j0) && side_ref * o.side(p) < 0.0 {
+                a.local_min = true;
+            }
+        };
+        check(&event, &mut a);
+        let reach = r + self.rmax;
+        self.near(p, Aabb::around(p.x, p.y, reach), reach, |c, rk, k| {
+            let o = Obs::Disk { k, c, r: rk };
+            if o.same(&event) || pivot.is_some_and(|pv| pv.same(&o)) {
+                return;
+            }
+            let rik = r + rk;
+            if (p - c).length_squared() <= (rik * (1.0 + TOUCH)) * (rik * (1.0 + TOUCH)) {
+                check(&o, &mut a);
+            }
+        });
+        if self.floor && event != Obs::Floor && p.y - r <= TOUCH * r {
+            check(&Obs::Floor, &mut a);
+        }
+        if self.walls {
+            for (touch, w) in [
+                (p.x - r <= TOUCH * r, Obs::WallLeft),
+                (self.width - r - p.x <= TOUCH * r, Obs::WallRight),
+            ] {
+                if touch && w != event && pivot != Some(w) {
+                    check(&w, &mut a);
+                }
+            }
+        }
+        a
+    }
+}
+
+/// How one deposition ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Outcome {
+    StuckFirst,
+    StuckAfterFall,
+    StuckSecond,
+    LocalMin,
+    Floor,
+    EventCap,
+}
+
+/// Where a disk dropped at `x0` with radius `r` comes to rest, and how. Draws from `tie` only at
+/// an exact apex landing.
+fn settle(
+    ctx: &Ctx<'_>,
+    x0: f64,
+    r: f64,
+    tie: &mut Stream,
+    counters: &mut Counters,
+) -> (DVec2, Outcome) {
+    let Some((mut p, mut event)) = ctx.fall(x0, f64::INFINITY, r, None) else {
+        // Unreachable with a base row or a floor (validated); stop at the floor height.
+        return (DVec2::new(x0, r), Outcome::EventCap);
+    };
+    let mut pivot: Option<Obs> = None;
+    let mut first = true;
+    let mut rolled = false;
+    let mut s = 1.0;
+    for _ in 0..MAX_EVENTS {
+        let a = ctx.assess(p, r, event, pivot);
+        if a.floor {
+            return (p, Outcome::Floor);
+        }
+        if a.stick {
+            let o = match (pivot, first) {
+                (Some(_), _) => Outcome::StuckSecond,
+                (None, true) => Outcome::StuckFirst,
+                (None, false) => Outcome::StuckAfterFall,
+            };
+            return (p, o);
+        }
+        if a.local_min {
+            return (p, Outcome::LocalMin);
+        }
+        let Obs::Disk { c, .. } = event else {
+            // A wall is never a support; touching one without a support opposite is a pocket.
+            return (p, Outcome::LocalMin);
+        };
+        if pivot.is_none() {
+            let dx = p.x - c.x;
+            s = if dx > 0.0 {
+                1.0
+            } else if dx < 0.0 {
+                -1.0
+            } else {
+                tie.sign()
+            };
+        }
+        if !rolled {
+            rolled = true;
+            counters.rolled += 1;
+        }
+        match ctx.roll(event, p, r, s) {
+            Roll::Contact(q, o) => {
+                pivot = Some(event);
+                p = q;
+                event = o;
+            }
+            Roll::Horizontal(q) => {
+                counters.fell_off += 1;
+                first = false;
+                match ctx.fall(q.x, q.y, r, Some(event)) {
+                    Some((q2, o)) => {
+                        p = q2;
+                        event = o;
+                        pivot = None;
+                    }
+                    None => return (q, Outcome::EventCap),
+                }
+            }
+        }
+    }
+    (p, Outcome::EventCap)
+}
+
+/// Deposits one disk by the CA model (capacity already checked by the caller).
+pub(crate) fn deposit_one(bed: &mut BedMut<'_>) {
+    let (x0, r) = bed.st.next_drop();
+    let def = bed.st.def;
+    let idx = bed.st.len;
+    let (p, outcome) = {
+        let ctx = Ctx {
+            disks: &bed.disks[..idx as usize],
+            grid: GridRef {
+                dims: bed.st.dims,
+                words: bed.grid,
+                next: bed.next,
+            },
+            width: def.width,
+            periodic: bed.st.dims.periodic,
+            floor: def.bottom == crate::def::Bottom::Floor,
+            walls: def.lateral == crate::def::Lateral::Walls,
+            rmax: def.max_radius(),
+            theta_c: bed.st.theta_c,
+        };
+        settle(&ctx, x0, r, &mut bed.st.tie, &mut bed.st.counters)
+    };
+    let c = &mut bed.st.counters;
+    match outcome {
+        Outcome::StuckFirst => c.stuck_first += 1,
+        Outcome::StuckAfterFall => c.stuck_after_fall += 1,
+        Outcome::StuckSecond => c.stuck_second += 1,
+        Outcome::LocalMin => c.local_min += 1,
+        Outcome::Floor => c.floor += 1,
+        Outcome::EventCap => c.event_cap += 1,
+    }
+    let x = if bed.st.dims.periodic {
+        wrap_pos(p.x, def.width)
+    } else {
+        p.x
+    };
+    bed.disks[idx as usize] = Disk { x, y: p.y, r };
+    bed.st.len += 1;
+    GridMut {
+        dims: bed.st.dims,
+        words: bed.grid,
+        next: bed.next,
+    }
+    .insert(bed.disks, idx);
+}

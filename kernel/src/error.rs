@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Errors returned by every fallible kernel call.
+//!
+//! The kernel never panics on user input: each entry point validates its arguments and
+//! returns one of these variants, leaving the bed exactly as it was. The C ABI maps each
+//! variant to a fixed `GB_STATUS_*` number (see `ffi/src/status.rs`); numbers are never reused.
+
+use core::fmt;
+
+/// Why a kernel call was refused. Every variant leaves the bed unchanged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Error {
+    /// A floating-point parameter is NaN or infinite.
+    NonFinite,
+    /// The critical angle is outside the closed range [0, 90] degrees.
+    ThetaOutOfRange,
+    /// A radius is zero or negative, or `radius_max < radius`.
+    InvalidRadius,
+    /// The bed is narrower than two of its largest diameters.
+    WidthTooSmall,
+    /// The width is not a whole number of base-disk diameters (the base row must be contiguous).
+    WidthNotMultiple,
+    /// Some other parameter is outside its documented range.
+    InvalidArgument,
+    /// The bed holds as many disks as its capacity allows.
+    CapacityExceeded,
+    /// The storage handed to the bed is smaller than its definition needs.
+    StorageTooSmall,
+    /// The bed is too thin for the density band (`y1 <= y0`).
+    BandEmpty,
+}
+
+impl Error {
+    /// A static, human-readable description (no allocation).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Error::NonFinite => "a parameter is NaN or infinite",
+            Error::ThetaOutOfRange => "critical angle outside [0, 90] degrees",
+            Error::InvalidRadius => "radius must be positive and radius_max >= radius",
+            Error::WidthTooSmall => "width must be at least two of the largest diameters",
+            Error::WidthNotMultiple => "width must be a whole number of base diameters",
+            Error::InvalidArgument => "a parameter is outside its documented range",
+            Error::CapacityExceeded => "disk capacity exhausted",
+            Error::StorageTooSmall => "storage too small for this bed definition",
+            Error::BandEmpty => "bed too thin for the density band",
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl core::error::Error for Error {}
