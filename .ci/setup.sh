@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT OR Apache-2.0
+# Installs what granbed's tests and checks need on a fresh machine of this kind (Debian 12,
+# rustup stable, root). Idempotent: a cheap no-op when everything is present.
+# Sourced by .ci/run and by the README's test command.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+log()  { printf '[setup] %s\n' "$*"; }
+warn() { printf '[setup] WARN: %s\n' "$*" >&2; }
+have() { command -v "$1" >/dev/null 2>&1; }
+
+# Rust cross targets for the bare-metal builds (about 5 s each when missing).
+GB_HAVE_THUMB=1
+for t in thumbv7em-none-eabihf; do
+  if ! rustup target list --installed 2>/dev/null | grep -qx "$t"; then
+    log "rustup target add $t"
+    rustup target add "$t" >/dev/null 2>&1 || { warn "could not install $t: bare-metal builds will be skipped"; GB_HAVE_THUMB=0; }
+  fi
+done
+export GB_HAVE_THUMB
+
+# Debian packages the C/C++/Fortran driver tests need.
+req=()
+have gfortran || req+=(gfortran)
+have g++      || req+=(g++)
+have gcc      || req+=(gcc)
+have make     || req+=(make)
+if (( ${#req[@]} )); then
+  log "apt-get install ${req[*]}"
+  apt-get update -qq >/dev/null
+  apt-get install -y -qq --no-install-recommends "${req[@]}" >/dev/null
+fi
+log "done"
