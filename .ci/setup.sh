@@ -11,7 +11,7 @@ have() { command -v "$1" >/dev/null 2>&1; }
 
 # Rust cross targets for the bare-metal builds (about 5 s each when missing).
 GB_HAVE_THUMB=1
-for t in thumbv7em-none-eabihf; do
+for t in thumbv7em-none-eabihf thumbv7m-none-eabi; do
   if ! rustup target list --installed 2>/dev/null | grep -qx "$t"; then
     log "rustup target add $t"
     rustup target add "$t" >/dev/null 2>&1 || { warn "could not install $t: bare-metal builds will be skipped"; GB_HAVE_THUMB=0; }
@@ -25,6 +25,7 @@ have gfortran || req+=(gfortran)
 have g++      || req+=(g++)
 have gcc      || req+=(gcc)
 have make     || req+=(make)
+have qemu-system-arm || req+=(qemu-system-arm)   # firmware determinism test (kernel/tests/firmware_qemu.rs)
 if (( ${#req[@]} )); then
   log "apt-get install ${req[*]}"
   apt-get update -qq >/dev/null
