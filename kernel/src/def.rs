@@ -11,9 +11,9 @@ use crate::error::Error;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Lateral {
     /// Periodic in x with period `width` (minimum image). The paper's choice.
-    Periodic,
+    Periodic = 0,
     /// Two vertical walls at x = 0 and x = width.
-    Walls,
+    Walls = 1,
 }
 
 /// What the first disks land on.
@@ -21,9 +21,9 @@ pub enum Lateral {
 pub enum Bottom {
     /// A row of contiguous fixed disks of radius `base_radius`, centres at y = 0 and
     /// x = (k + 1/2) * 2 * base_radius. The paper's choice (32 disks on L = 32 d).
-    BaseRow,
+    BaseRow = 0,
     /// A flat fixed floor at y = 0. A disk touching the floor always stops there.
-    Floor,
+    Floor = 1,
 }
 
 /// Everything a bed is made from. Fill with [`BedDef::default`] and change what you need.

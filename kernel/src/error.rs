@@ -28,6 +28,9 @@ pub enum Error {
     StorageTooSmall,
     /// The bed is too thin for the density band (`y1 <= y0`).
     BandEmpty,
+    /// A snapshot is truncated, corrupted, of another version or layout, or describes an
+    /// invalid bed.
+    BadSnapshot,
 }
 
 impl Error {
@@ -43,6 +46,7 @@ impl Error {
             Error::CapacityExceeded => "disk capacity exhausted",
             Error::StorageTooSmall => "storage too small for this bed definition",
             Error::BandEmpty => "bed too thin for the density band",
+            Error::BadSnapshot => "snapshot truncated, corrupted, or of another version or layout",
         }
     }
 }

@@ -34,6 +34,7 @@ pub mod geometry;
 pub mod grid;
 pub mod metrics;
 pub mod rng;
+pub mod snapshot;
 pub mod storage;
 
 pub use def::{BedDef, Bottom, Lateral};

@@ -31,26 +31,59 @@ fn run_firmware(target: &str) -> String {
         .env_remove("CARGO_TARGET_DIR")
         .status()
         .expect("run cargo for the firmware");
-    assert!(build.success(), "firmware build for {target} failed (is the target installed? `rustup target add {target}`)");
-    let machine = if target == "thumbv7m-none-eabi" { ["lm3s6965evb", "cortex-m3"] } else { ["mps2-an386", "cortex-m4"] };
+    assert!(
+        build.success(),
+        "firmware build for {target} failed (is the target installed? `rustup target add {target}`)"
+    );
+    let machine = if target == "thumbv7m-none-eabi" {
+        ["lm3s6965evb", "cortex-m3"]
+    } else {
+        ["mps2-an386", "cortex-m4"]
+    };
     let elf = dir.join(format!("target/{target}/release/ca-bed"));
     let out = Command::new("timeout")
         .arg("60")
         .arg("qemu-system-arm")
-        .args(["-machine", machine[0], "-cpu", machine[1], "-nographic", "-semihosting-config", "enable=on,target=native", "-kernel"])
+        .args([
+            "-machine",
+            machine[0],
+            "-cpu",
+            machine[1],
+            "-nographic",
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-kernel",
+        ])
         .arg(&elf)
         .output()
-        .unwrap_or_else(|e| panic!("cannot run qemu-system-arm ({e}); install it: apt-get install qemu-system-arm"));
-    assert!(out.status.success(), "firmware on {} exited with {:?}: {}", machine[0], out.status, String::from_utf8_lossy(&out.stdout));
+        .unwrap_or_else(|e| {
+            panic!("cannot run qemu-system-arm ({e}); install it: apt-get install qemu-system-arm")
+        });
+    assert!(
+        out.status.success(),
+        "firmware on {} exited with {:?}: {}",
+        machine[0],
+        out.status,
+        String::from_utf8_lossy(&out.stdout)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 
 fn check(target: &str) {
     let out = run_firmware(target);
     let lines: Vec<&str> = out.lines().collect();
-    let scene = lines.iter().find(|l| l.starts_with("scene ")).expect("scene line");
-    let mline = lines.iter().find(|l| l.starts_with("metrics ")).expect("metrics line");
-    let hline = lines.iter().find(|l| l.starts_with("hash=")).expect("hash line");
+    let scene = lines
+        .iter()
+        .find(|l| l.starts_with("scene "))
+        .expect("scene line");
+    let mline = lines
+        .iter()
+        .find(|l| l.starts_with("metrics "))
+        .expect("metrics line");
+    let hline = lines
+        .iter()
+        .find(|l| l.starts_with("hash="))
+        .expect("hash line");
     let def = BedDef {
         theta_c_deg: field(scene, "theta_c_deg").parse().unwrap(),
         seed: field(scene, "seed").parse().unwrap(),
@@ -60,7 +93,11 @@ fn check(target: &str) {
     let n: usize = field(scene, "deposited").parse().unwrap();
     let bed = HeapBed::filled(&def, n);
     let b = bed.bed();
-    assert_eq!(field(hline, "hash"), format!("0x{:016x}", b.state_hash()), "state hash on {target} vs host");
+    assert_eq!(
+        field(hline, "hash"),
+        format!("0x{:016x}", b.state_hash()),
+        "state hash on {target} vs host"
+    );
     let m = metrics::measure(&b, &MetricsDef::default()).unwrap();
     let ppm = |v: f64| ((v * 1e6) as i64).to_string();
     assert_eq!(field(mline, "rho_ppm"), ppm(m.rho));

@@ -1,0 +1,310 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Byte snapshots of a bed: save into a caller buffer, restore into caller storage, continue
+//! bit for bit (the Box2D snapshot idea, `box2d.h`; STYLE.md item 14).
+//!
+//! Format (little-endian, version 1):
+//!
+//! | bytes | field |
+//! | --- | --- |
+//! | 8 | magic `b"GRANBED\0"` |
+//! | 4 | format version (1) |
+//! | 4 | kind (1 = critical-angle bed) |
+//! | 8 | layout hash: FNV-1a of the payload's field list, so a reader of another layout refuses |
+//! | 8 | payload length in bytes |
+//! | n | payload: definition, array layout, counts, stream draw counts, counters, disks |
+//! | 8 | checksum: FNV-1a 64 of everything before it |
+//!
+//! What is not saved is rebuilt exactly: the streams from (seed, id, draws) by PCG jump-ahead, the
+//! grid by inserting disks `0..len` in order, which is the order deposition inserted them in, so
+//! every cell list and column top is the same and so are all later results.
+//!
+//! Restore validates everything before writing anything: a truncated, corrupted, wrong-version,
+//! wrong-kind or wrong-layout snapshot, or storage too small for it, is an error and the target
+//! storage is left untouched.
+
+use crate::def::{BedDef, Bottom, Lateral};
+use crate::error::Error;
+use crate::grid::GridMut;
+use crate::rng::{self, Stream};
+use crate::storage::{BedMut, BedRef, BedState, Counters, Disk, Fnv, Layout};
+
+/// The snapshot magic number.
+pub const MAGIC: [u8; 8] = *b"GRANBED\0";
+/// Format version written by this build.
+pub const VERSION: u32 = 1;
+/// Kind tag of a critical-angle bed.
+pub const KIND_CA: u32 = 1;
+
+const HEADER: usize = 8 + 4 + 4 + 8 + 8;
+const FIXED_PAYLOAD: usize = 5 * 8 + 8 + 3 * 4 + 3 * 4 + 3 * 4 + 3 * 8 + 8 * 8;
+
+/// The field list of the version-1 CA payload; its hash is the layout hash.
+const LAYOUT: &str = "v1 ca: width radius radius_max base_radius theta_c_deg:f64 seed:u64 grid_rows lateral bottom:u32 \
+capacity ncol nrow:u32 len n_base:u32 pad:u32 drop radius tie:u64 counters:8u64 disks:len*(x y r):f64";
+
+/// Hash of [`LAYOUT`] (FNV-1a 64).
+pub fn layout_hash() -> u64 {
+    let mut h = Fnv::new();
+    for b in LAYOUT.bytes() {
+        h.u64(b as u64);
+    }
+    h.finish()
+}
+
+/// Bytes a snapshot of `bed` takes.
+pub fn size(bed: &BedRef<'_>) -> usize {
+    HEADER + FIXED_PAYLOAD + 24 * bed.disks().len() + 8
+}
+
+struct Writer<'a> {
+    buf: &'a mut [u8],
+    at: usize,
+}
+impl Writer<'_> {
+    fn bytes(&mut self, b: &[u8]) {
+        self.buf[self.at..self.at + b.len()].copy_from_slice(b);
+        self.at += b.len();
+    }
+    fn u32(&mut self, v: u32) {
+        self.bytes(&v.to_le_bytes());
+    }
+    fn u64(&mut self, v: u64) {
+        self.bytes(&v.to_le_bytes());
+    }
+    fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+}
+
+struct Reader<'a> {
+    buf: &'a [u8],
+    at: usize,
+}
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> Result<[u8; N], Error> {
+        let s = self
+            .buf
+            .get(self.at..self.at + N)
+            .ok_or(Error::BadSnapshot)?;
+        self.at += N;
+        let mut a = [0u8; N];
+        a.copy_from_slice(s);
+        Ok(a)
+    }
+    fn u32(&mut self) -> Result<u32, Error> {
+        Ok(u32::from_le_bytes(self.take()?))
+    }
+    fn u64(&mut self) -> Result<u64, Error> {
+        Ok(u64::from_le_bytes(self.take()?))
+    }
+    fn f64(&mut self) -> Result<f64, Error> {
+        Ok(f64::from_bits(self.u64()?))
+    }
+}
+
+fn checksum(b: &[u8]) -> u64 {
+    let mut h = Fnv::new();
+    for chunk in b.chunks(8) {
+        let mut w = [0u8; 8];
+        w[..chunk.len()].copy_from_slice(chunk);
+        h.u64(u64::from_le_bytes(w));
+    }
+    h.finish()
+}
+
+/// Writes a snapshot of `bed` into `out`; returns the bytes written.
+/// `Err(StorageTooSmall)` (nothing written) when `out` is shorter than [`size`].
+pub fn save(bed: &BedRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
+    let n = size(bed);
+    if out.len() < n {
+        return Err(Error::StorageTooSmall);
+    }
+    let st = bed.state();
+    let d = st.def();
+    let mut w = Writer {
+        buf: &mut out[..n],
+        at: 0,
+    };
+    w.bytes(&MAGIC);
+    w.u32(VERSION);
+    w.u32(KIND_CA);
+    w.u64(layout_hash());
+    w.u64((n - HEADER - 8) as u64);
+    for v in [
+        d.width,
+        d.radius,
+        d.radius_max,
+        d.base_radius,
+        d.theta_c_deg,
+    ] {
+        w.f64(v);
+    }
+    w.u64(d.seed);
+    w.u32(d.grid_rows);
+    w.u32(d.lateral as u32);
+    w.u32(d.bottom as u32);
+    w.u32(st.capacity);
+    w.u32(st.dims.ncol);
+    w.u32(st.dims.nrow);
+    w.u32(st.len);
+    w.u32(st.n_base);
+    w.u32(0);
+    w.u64(st.drop.draws());
+    w.u64(st.radius.draws());
+    w.u64(st.tie.draws());
+    let c = st.counters;
+    for v in [
+        c.stuck_first,
+        c.stuck_after_fall,
+        c.stuck_second,
+        c.local_min,
+        c.floor,
+        c.rolled,
+        c.fell_off,
+        c.event_cap,
+    ] {
+        w.u64(v);
+    }
+    for k in bed.disks() {
+        w.f64(k.x);
+        w.f64(k.y);
+        w.f64(k.r);
+    }
+    let sum = checksum(&w.buf[..w.at]);
+    w.u64(sum);
+    Ok(n)
+}
+
+/// Restores a snapshot into caller storage made for `layout` (its capacity must hold the saved
+/// disks). The arrays and `state` are written only when every check has passed.
+pub fn restore<'a>(
+    bytes: &[u8],
+    state: &'a mut BedState,
+    disks: &'a mut [Disk],
+    next: &'a mut [u32],
+    grid: &'a mut [u32],
+    layout: &Layout,
+) -> Result<BedMut<'a>, Error> {
+    let mut r = Reader { buf: bytes, at: 0 };
+    if r.take::<8>()? != MAGIC
+        || r.u32()? != VERSION
+        || r.u32()? != KIND_CA
+        || r.u64()? != layout_hash()
+    {
+        return Err(Error::BadSnapshot);
+    }
+    let plen = r.u64()? as usize;
+    let total = HEADER
+        .checked_add(plen)
+        .and_then(|v| v.checked_add(8))
+        .ok_or(Error::BadSnapshot)?;
+    if bytes.len() < total || plen < FIXED_PAYLOAD || (plen - FIXED_PAYLOAD) % 24 != 0 {
+        return Err(Error::BadSnapshot);
+    }
+    let sum = u64::from_le_bytes(
+        bytes[total - 8..total]
+            .try_into()
+            .map_err(|_| Error::BadSnapshot)?,
+    );
+    if checksum(&bytes[..total - 8]) != sum {
+        return Err(Error::BadSnapshot);
+    }
+    let f = [r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+    let seed = r.u64()?;
+    let grid_rows = r.u32()?;
+    let lateral = match r.u32()? {
+        0 => Lateral::Periodic,
+        1 => Lateral::Walls,
+        _ => return Err(Error::BadSnapshot),
+    };
+    let bottom = match r.u32()? {
+        0 => Bottom::BaseRow,
+        1 => Bottom::Floor,
+        _ => return Err(Error::BadSnapshot),
+    };
+    let def = BedDef {
+        width: f[0],
+        radius: f[1],
+        radius_max: f[2],
+        base_radius: f[3],
+        theta_c_deg: f[4],
+        seed,
+        grid_rows,
+        lateral,
+        bottom,
+    };
+    def.validate().map_err(|_| Error::BadSnapshot)?;
+    let (_cap, _ncol, _nrow) = (r.u32()?, r.u32()?, r.u32()?);
+    let (len, n_base) = (r.u32()?, r.u32()?);
+    let _pad = r.u32()?;
+    let draws = [r.u64()?, r.u64()?, r.u64()?];
+    let mut cv = [0u64; 8];
+    for v in cv.iter_mut() {
+        *v = r.u64()?;
+    }
+    let ndisks = (plen - FIXED_PAYLOAD) / 24;
+    if ndisks != len as usize || n_base as usize != def.base_count() || len < n_base {
+        return Err(Error::BadSnapshot);
+    }
+    // The target storage: same definition, room for every saved disk.
+    let mut st = BedState::new(&def, layout).map_err(|_| Error::BadSnapshot)?;
+    if (len as usize) > layout.capacity {
+        return Err(Error::CapacityExceeded);
+    }
+    if disks.len() < layout.capacity
+        || next.len() < layout.capacity
+        || grid.len() < layout.grid_words
+    {
+        return Err(Error::StorageTooSmall);
+    }
+    // Read and check every disk before writing any.
+    let start = r.at;
+    for _ in 0..ndisks {
+        let k = Disk {
+            x: r.f64()?,
+            y: r.f64()?,
+            r: r.f64()?,
+        };
+        if !(k.x.is_finite() && k.y.is_finite() && k.r.is_finite() && k.r > 0.0)
+            || k.x < 0.0
+            || k.x > def.width
+        {
+            return Err(Error::BadSnapshot);
+        }
+    }
+    st.len = len;
+    st.n_base = n_base;
+    st.drop = Stream::at(seed, rng::DROP, draws[0]);
+    st.radius = Stream::at(seed, rng::RADIUS, draws[1]);
+    st.tie = Stream::at(seed, rng::TIE, draws[2]);
+    st.counters = Counters {
+        stuck_first: cv[0],
+        stuck_after_fall: cv[1],
+        stuck_second: cv[2],
+        local_min: cv[3],
+        floor: cv[4],
+        rolled: cv[5],
+        fell_off: cv[6],
+        event_cap: cv[7],
+    };
+    // All checks passed: write.
+    let mut r = Reader {
+        buf: bytes,
+        at: start,
+    };
+    for slot in disks[..ndisks].iter_mut() {
+        *slot = Disk {
+            x: r.f64()?,
+            y: r.f64()?,
+            r: r.f64()?,
+        };
+    }
+    *state = st;
+    GridMut {
+        dims: state.dims,
+        words: grid,
+        next,
+    }
+    .rebuild(disks, ndisks);
+    BedMut::attach(state, disks, next, grid)
+}
