@@ -198,7 +198,7 @@ pub fn restore<'a>(
         .checked_add(plen)
         .and_then(|v| v.checked_add(8))
         .ok_or(Error::BadSnapshot)?;
-    if bytes.len() < total || plen < FIXED_PAYLOAD || (plen - FIXED_PAYLOAD) % 24 != 0 {
+    if bytes.len() < total || plen < FIXED_PAYLOAD || !(plen - FIXED_PAYLOAD).is_multiple_of(24) {
         return Err(Error::BadSnapshot);
     }
     let sum = u64::from_le_bytes(
