@@ -85,7 +85,7 @@ fn damaged_snapshots_are_refused_and_the_target_is_untouched() {
     let mut target = HeapBed::filled(&BedDef { seed: 99, ..def }, 80);
     let before = target.bed().state_hash();
     let layout = Layout::for_def(&def, def.base_count() + 80).unwrap();
-    let mut try_restore = |b: &[u8], target: &mut HeapBed| {
+    let try_restore = |b: &[u8], target: &mut HeapBed| {
         snapshot::restore(
             b,
             &mut target.st,
