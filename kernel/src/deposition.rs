@@ -422,11 +422,20 @@ fn settle(
     (p, Outcome::EventCap)
 }
 
-/// Deposits one disk by the CA model (capacity already checked by the caller).
-pub(crate) fn deposit_one(bed: &mut BedMut<'_>) {
+/// Deposits one disk by the CA model (capacity already checked by the caller). In validation
+/// mode the new disk is checked before it is inserted; a refused disk changes nothing (its
+/// counters are a local delta, and its draws are given back to the streams).
+pub(crate) fn deposit_one(bed: &mut BedMut<'_>) -> Result<(), crate::Error> {
+    #[cfg(feature = "validate")]
+    let streams = (
+        bed.st.drop.clone(),
+        bed.st.radius.clone(),
+        bed.st.tie.clone(),
+    );
     let (x0, r) = bed.st.next_drop();
     let def = bed.st.def;
     let idx = bed.st.len;
+    let mut delta = Counters::default();
     let (p, outcome) = {
         let ctx = Ctx {
             disks: &bed.disks[..idx as usize],
@@ -442,23 +451,29 @@ pub(crate) fn deposit_one(bed: &mut BedMut<'_>) {
             rmax: def.max_radius(),
             theta_c: bed.st.theta_c,
         };
-        settle(&ctx, x0, r, &mut bed.st.tie, &mut bed.st.counters)
+        settle(&ctx, x0, r, &mut bed.st.tie, &mut delta)
     };
-    let c = &mut bed.st.counters;
     match outcome {
-        Outcome::StuckFirst => c.stuck_first += 1,
-        Outcome::StuckAfterFall => c.stuck_after_fall += 1,
-        Outcome::StuckSecond => c.stuck_second += 1,
-        Outcome::LocalMin => c.local_min += 1,
-        Outcome::Floor => c.floor += 1,
-        Outcome::EventCap => c.event_cap += 1,
+        Outcome::StuckFirst => delta.stuck_first += 1,
+        Outcome::StuckAfterFall => delta.stuck_after_fall += 1,
+        Outcome::StuckSecond => delta.stuck_second += 1,
+        Outcome::LocalMin => delta.local_min += 1,
+        Outcome::Floor => delta.floor += 1,
+        Outcome::EventCap => delta.event_cap += 1,
     }
     let x = if bed.st.dims.periodic {
         wrap_pos(p.x, def.width)
     } else {
         p.x
     };
-    bed.disks[idx as usize] = Disk { x, y: p.y, r };
+    let disk = Disk { x, y: p.y, r };
+    #[cfg(feature = "validate")]
+    if let Err(e) = crate::validate::check_new_disk(&bed.as_ref(), &disk) {
+        (bed.st.drop, bed.st.radius, bed.st.tie) = streams;
+        return Err(e);
+    }
+    bed.st.counters.add(&delta);
+    bed.disks[idx as usize] = disk;
     bed.st.len += 1;
     GridMut {
         dims: bed.st.dims,
@@ -466,4 +481,5 @@ pub(crate) fn deposit_one(bed: &mut BedMut<'_>) {
         next: bed.next,
     }
     .insert(bed.disks, idx);
+    Ok(())
 }

@@ -31,6 +31,29 @@ pub enum Error {
     /// A snapshot is truncated, corrupted, of another version or layout, or describes an
     /// invalid bed.
     BadSnapshot,
+    /// A checked invariant does not hold (validation mode, or [`crate::validate::check_bed`]):
+    /// a bug in granbed, never a user error.
+    Invariant(Invariant),
+}
+
+/// The invariant a validation check found broken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u32)]
+pub enum Invariant {
+    /// A position, radius, velocity or impulse is NaN or infinite.
+    NonFinite = 1,
+    /// Two disks overlap by more than `validate::OVERLAP_TOL` of their radii sum.
+    Overlap = 2,
+    /// A disk lies outside the domain (periodic strip, walls, floor).
+    OutOfDomain = 3,
+    /// The cell grid does not match the positions.
+    Grid = 4,
+    /// The deposition counters do not add up to the deposited disks.
+    Counters = 5,
+    /// The contact list does not match the geometry.
+    Contacts = 6,
+    /// An impulse lies outside its friction cone.
+    Cone = 7,
 }
 
 impl Error {
@@ -47,6 +70,7 @@ impl Error {
             Error::StorageTooSmall => "storage too small for this bed definition",
             Error::BandEmpty => "bed too thin for the density band",
             Error::BadSnapshot => "snapshot truncated, corrupted, or of another version or layout",
+            Error::Invariant(_) => "internal invariant violated (a granbed bug; please report it)",
         }
     }
 }

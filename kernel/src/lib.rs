@@ -36,9 +36,10 @@ pub mod metrics;
 pub mod rng;
 pub mod snapshot;
 pub mod storage;
+pub mod validate;
 
 pub use def::{BedDef, Bottom, Lateral};
-pub use error::Error;
+pub use error::{Error, Invariant};
 pub use metrics::{Metrics, MetricsDef};
 pub use storage::{Bed, BedMut, BedRef, BedState, Counters, Disk, Layout, grid_words_default};
 

@@ -66,6 +66,20 @@ pub struct Counters {
     pub event_cap: u64,
 }
 
+impl Counters {
+    /// Adds `d` field by field.
+    pub fn add(&mut self, d: &Counters) {
+        self.stuck_first += d.stuck_first;
+        self.stuck_after_fall += d.stuck_after_fall;
+        self.stuck_second += d.stuck_second;
+        self.local_min += d.local_min;
+        self.floor += d.floor;
+        self.rolled += d.rolled;
+        self.fell_off += d.fell_off;
+        self.event_cap += d.event_cap;
+    }
+}
+
 /// Sizes of the three arrays a bed needs (the "size query").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Layout {
@@ -355,7 +369,7 @@ impl<'a> BedMut<'a> {
             return Err(Error::CapacityExceeded);
         }
         for _ in 0..n {
-            crate::deposition::deposit_one(self);
+            crate::deposition::deposit_one(self)?;
         }
         Ok(())
     }

@@ -281,3 +281,39 @@ fn narrow_beds_two_diameters_wide() {
         assert_no_overlap(&def, 200);
     }
 }
+
+#[test]
+fn whole_bed_invariants_hold_for_every_boundary_and_theta() {
+    for t in [0.0, 15.0, 45.0, 75.0, 90.0] {
+        for (lateral, bottom, w) in [
+            (Lateral::Periodic, Bottom::BaseRow, 16.0),
+            (Lateral::Walls, Bottom::Floor, 10.5),
+            (Lateral::Periodic, Bottom::Floor, 3.0),
+        ] {
+            let def = BedDef {
+                theta_c_deg: t,
+                lateral,
+                bottom,
+                width: w,
+                radius: 0.3,
+                radius_max: 0.6,
+                seed: 4,
+                ..BedDef::default()
+            };
+            let bed = HeapBed::filled(&def, 300);
+            assert_eq!(granbed::validate::check_bed(&bed.bed()), Ok(()), "{def:?}");
+        }
+    }
+}
+
+#[test]
+fn the_invariant_checker_catches_a_planted_overlap() {
+    let def = BedDef::default();
+    let mut bed = HeapBed::filled(&def, 100);
+    assert_eq!(granbed::validate::check_bed(&bed.bed()), Ok(()));
+    // Move the last disk onto the one before it: overlap (and a stale grid cell).
+    let n = bed.bed().disks().len();
+    bed.disks[n - 1].x = bed.disks[n - 2].x;
+    bed.disks[n - 1].y = bed.disks[n - 2].y + 0.3;
+    assert!(granbed::validate::check_bed(&bed.bed()).is_err());
+}
