@@ -18,6 +18,8 @@ for t in thumbv7em-none-eabihf thumbv7m-none-eabi; do
   fi
 done
 export GB_HAVE_THUMB
+# llvm-size for the firmware code-size check (about 7 s when missing).
+rustup component list --installed 2>/dev/null | grep -q '^llvm-tools' || rustup component add llvm-tools >/dev/null 2>&1 || warn "llvm-tools not installed: code-size check will fail"
 
 # Debian packages the C/C++/Fortran driver tests need.
 req=()

@@ -194,7 +194,10 @@ impl<'b> Ctx<'b> {
         if a0 >= FRAC_PI_2 {
             return Roll::Horizontal(p);
         }
-        let tan0 = DVec2::new(s * libm::cos(a0), -libm::sin(a0));
+        // Motion direction at the start: d/da of cj + rr (s sin a, cos a), i.e. (s cos a0, -sin a0),
+        // taken from the offset itself (d = rr (s sin a0, cos a0)), so no sin/cos is evaluated.
+        let (sin0, cos0) = ((s * d.x / rr).max(0.0), d.y / rr);
+        let tan0 = DVec2::new(s * cos0, -sin0);
         let pend = cj + DVec2::new(s * rr, 0.0);
         let reach = r + self.rmax;
         let (xa, xb) = (p.x.min(pend.x) - reach, p.x.max(pend.x) + reach);
@@ -255,11 +258,11 @@ impl<'b> Ctx<'b> {
                 return Roll::Contact(p, Obs::Floor);
             }
             let cf = (r - cj.y) / rr;
-            if (0.0..=libm::cos(a0)).contains(&cf) {
+            if (0.0..=cos0).contains(&cf) {
                 let a = libm::acos(cf);
                 if a < best_a {
                     best_a = a;
-                    best = Some((DVec2::new(cj.x + s * rr * libm::sin(a), r), Obs::Floor));
+                    best = Some((DVec2::new(cj.x + s * rr * libm::sqrt(1.0 - cf * cf), r), Obs::Floor));
                 }
             }
         }
@@ -273,10 +276,10 @@ impl<'b> Ctx<'b> {
                 return Roll::Contact(p, wall);
             }
             let sw = s * (xw - cj.x) / rr;
-            if (libm::sin(a0)..=1.0).contains(&sw) {
+            if (sin0..=1.0).contains(&sw) {
                 let a = libm::asin(sw);
                 if a < best_a {
-                    best = Some((DVec2::new(xw, cj.y + rr * libm::cos(a)), wall));
+                    best = Some((DVec2::new(xw, cj.y + rr * libm::sqrt(1.0 - sw * sw)), wall));
                 }
             }
         }

@@ -22,12 +22,12 @@ fn field(line: &str, key: &str) -> String {
         .to_string()
 }
 
-fn run_firmware(target: &str) -> String {
+fn run_firmware(target: &str, bin: &str) -> String {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../firmware");
     let cargo = env!("CARGO");
     let build = Command::new(cargo)
         .current_dir(&dir)
-        .args(["build", "-q", "--release", "--target", target])
+        .args(["build", "-q", "--release", "--target", target, "--bin", bin])
         .env_remove("CARGO_TARGET_DIR")
         .status()
         .expect("run cargo for the firmware");
@@ -40,7 +40,7 @@ fn run_firmware(target: &str) -> String {
     } else {
         ["mps2-an386", "cortex-m4"]
     };
-    let elf = dir.join(format!("target/{target}/release/ca-bed"));
+    let elf = dir.join(format!("target/{target}/release/{bin}"));
     let out = Command::new("timeout")
         .arg("60")
         .arg("qemu-system-arm")
@@ -70,7 +70,7 @@ fn run_firmware(target: &str) -> String {
 }
 
 fn check(target: &str) {
-    let out = run_firmware(target);
+    let out = run_firmware(target, "ca-metrics");
     let lines: Vec<&str> = out.lines().collect();
     let scene = lines
         .iter()
@@ -105,6 +105,9 @@ fn check(target: &str) {
     assert_eq!(field(mline, "a_ppm"), ppm(m.anisotropy));
     assert_eq!(field(mline, "theta_f_udeg"), ppm(m.theta_f_deg));
     assert_eq!(field(mline, "contacts"), m.contacts.to_string());
+    // The minimal firmware (no core::fmt) deposits the same scene.
+    let min = run_firmware(target, "ca-min");
+    assert_eq!(min.trim(), format!("hash=0x{:016x}", b.state_hash()), "ca-min on {target}");
 }
 
 #[test]
