@@ -262,7 +262,10 @@ impl<'b> Ctx<'b> {
                 let a = libm::acos(cf);
                 if a < best_a {
                     best_a = a;
-                    best = Some((DVec2::new(cj.x + s * rr * libm::sqrt(1.0 - cf * cf), r), Obs::Floor));
+                    best = Some((
+                        DVec2::new(cj.x + s * rr * libm::sqrt(1.0 - cf * cf), r),
+                        Obs::Floor,
+                    ));
                 }
             }
         }

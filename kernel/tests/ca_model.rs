@@ -11,6 +11,7 @@ use granbed::{BedDef, Bottom, Lateral};
 const H: f64 = 0.866_025_403_784_438_6; // sqrt(3)/2, the row spacing of the triangular lattice
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn theta_zero_on_contiguous_base_grows_a_perfect_triangular_crystal() {
     let def = BedDef {
         theta_c_deg: 0.0,
@@ -70,6 +71,7 @@ fn assert_no_overlap(def: &BedDef, n: usize) {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn no_overlaps_at_any_theta_monodisperse_and_polydisperse() {
     for t in (0..=90).step_by(5) {
         let def = BedDef {
@@ -89,6 +91,7 @@ fn no_overlaps_at_any_theta_monodisperse_and_polydisperse() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn no_overlaps_with_walls_and_floor() {
     for t in [0.0, 20.0, 45.0, 70.0, 90.0] {
         let def = BedDef {
@@ -111,6 +114,7 @@ fn no_overlaps_with_walls_and_floor() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn ballistic_limit_every_disk_sticks_on_one_contact_and_bulk_z_is_two() {
     let mut zs = 0.0;
     let mut nb = 0.0;
@@ -142,6 +146,7 @@ fn ballistic_limit_every_disk_sticks_on_one_contact_and_bulk_z_is_two() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn periodic_seam_is_a_contact_like_any_other() {
     // The base row touches across the seam.
     let def = BedDef {
@@ -164,6 +169,7 @@ fn periodic_seam_is_a_contact_like_any_other() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn same_seed_same_bits_different_seed_different_bed() {
     let def = BedDef {
         theta_c_deg: 37.0,
@@ -200,6 +206,7 @@ fn capacity_exhausted_is_an_error_and_leaves_the_bed_unchanged() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn owned_const_generic_bed_matches_caller_owned_storage() {
     let def = BedDef {
         theta_c_deg: 25.0,
@@ -270,6 +277,7 @@ fn bad_parameters_are_errors_not_panics() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn narrow_beds_two_diameters_wide() {
     for t in [0.0, 30.0, 60.0, 90.0] {
         let def = BedDef {
@@ -283,6 +291,7 @@ fn narrow_beds_two_diameters_wide() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene; see miri_scenes.rs")]
 fn whole_bed_invariants_hold_for_every_boundary_and_theta() {
     for t in [0.0, 15.0, 45.0, 75.0, 90.0] {
         for (lateral, bottom, w) in [

@@ -18,6 +18,7 @@ fn uniforms(seed: u64) -> impl FnMut() -> f64 {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene or external process; see miri_scenes.rs")]
 fn cosine_distribution_gives_two_thirds_and_31_7_degrees() {
     let mut u = uniforms(42);
     let mut f = Fabric::default();
@@ -42,6 +43,7 @@ fn cosine_distribution_gives_two_thirds_and_31_7_degrees() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene or external process; see miri_scenes.rs")]
 fn isotropic_set_has_no_anisotropy_and_45_degrees() {
     let mut u = uniforms(7);
     let mut f = Fabric::default();

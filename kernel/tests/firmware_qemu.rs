@@ -107,15 +107,21 @@ fn check(target: &str) {
     assert_eq!(field(mline, "contacts"), m.contacts.to_string());
     // The minimal firmware (no core::fmt) deposits the same scene.
     let min = run_firmware(target, "ca-min");
-    assert_eq!(min.trim(), format!("hash=0x{:016x}", b.state_hash()), "ca-min on {target}");
+    assert_eq!(
+        min.trim(),
+        format!("hash=0x{:016x}", b.state_hash()),
+        "ca-min on {target}"
+    );
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene or external process; see miri_scenes.rs")]
 fn cortex_m4f_firmware_matches_the_host_bit_for_bit() {
     check("thumbv7em-none-eabihf");
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene or external process; see miri_scenes.rs")]
 fn cortex_m3_firmware_with_64k_ram_matches_the_host_bit_for_bit() {
     check("thumbv7m-none-eabi");
 }

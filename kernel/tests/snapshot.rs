@@ -29,6 +29,7 @@ fn restore(bytes: &[u8], def: &BedDef, cap: usize) -> Result<HeapBed, Error> {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene or external process; see miri_scenes.rs")]
 fn restored_runs_continue_bit_for_bit_at_many_cut_points() {
     for (t, poly) in [
         (0.0, false),
@@ -74,6 +75,7 @@ fn restored_runs_continue_bit_for_bit_at_many_cut_points() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "large scene or external process; see miri_scenes.rs")]
 fn damaged_snapshots_are_refused_and_the_target_is_untouched() {
     let def = BedDef {
         theta_c_deg: 40.0,
