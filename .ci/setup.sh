@@ -33,4 +33,13 @@ if (( ${#req[@]} )); then
   apt-get update -qq >/dev/null
   apt-get install -y -qq --no-install-recommends "${req[@]}" >/dev/null
 fi
+# Miri on the image's nightly (component add ~5 s; first sysroot ~2 min, fetched from crates.io).
+GB_HAVE_MIRI=0
+if rustup toolchain list | grep -q '^nightly'; then
+  if rustup +nightly component list --installed 2>/dev/null | grep -q '^miri' \
+     || rustup component add --toolchain nightly miri rust-src >/dev/null 2>&1; then
+    cargo +nightly miri setup >/dev/null 2>&1 && GB_HAVE_MIRI=1 || warn "cargo miri setup failed"
+  else warn "rustup component add miri failed"; fi
+else warn "no nightly toolchain: Miri skipped"; fi
+export GB_HAVE_MIRI
 log "done"

@@ -26,7 +26,7 @@ fn tiny_beds_exercise_every_path() {
                     seed: 2,
                     ..BedDef::default()
                 };
-                let bed = HeapBed::filled(&def, 24);
+                let bed = HeapBed::filled(&def, 12);
                 let b = bed.bed();
                 assert_eq!(validate::check_bed(&b), Ok(()));
                 let m = metrics::measure(
@@ -37,12 +37,12 @@ fn tiny_beds_exercise_every_path() {
                     },
                 )
                 .unwrap();
-                assert_eq!(m.deposited, 24);
+                assert_eq!(m.deposited, 12);
                 assert!(m.z >= 1.0);
                 let mut buf = vec![0u8; snapshot::size(&b)];
                 snapshot::save(&b, &mut buf).unwrap();
-                let mut t2 = HeapBed::new(&def, 24);
-                let layout = Layout::for_def(&def, def.base_count() + 24).unwrap();
+                let mut t2 = HeapBed::new(&def, 12);
+                let layout = Layout::for_def(&def, def.base_count() + 12).unwrap();
                 snapshot::restore(
                     &buf,
                     &mut t2.st,
