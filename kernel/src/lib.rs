@@ -12,13 +12,19 @@
 //! - [`metrics::measure`] computes solid fraction, coordination, connectivity, fabric and the
 //!   surface envelope of any bed.
 //!
+//! Cargo features (all default): `ca` (critical-angle deposition), `metrics`, `snapshot`;
+//! `validate` (off) checks invariants after every deposition. A build without a feature carries
+//! none of its code.
+//!
 //! ```
+//! # #[cfg(all(feature = "ca", feature = "metrics"))] {
 //! use granbed::{Bed, BedDef, metrics};
 //! let def = BedDef { theta_c_deg: 40.0, seed: 7, ..BedDef::default() };
 //! let mut bed: Box<Bed<832, 8192>> = Box::new(Bed::new(&def).unwrap());
 //! bed.deposit(800).unwrap();
 //! let m = metrics::measure(&bed.view(), &metrics::MetricsDef::default()).unwrap();
 //! assert!(m.band_valid && m.rho > 0.3 && m.rho < 0.9);
+//! # }
 //! ```
 #![no_std]
 #![deny(missing_docs)]
@@ -28,18 +34,22 @@
 extern crate std;
 
 pub mod def;
+#[cfg(feature = "ca")]
 pub mod deposition;
 pub mod error;
 pub mod geometry;
 pub mod grid;
+#[cfg(feature = "metrics")]
 pub mod metrics;
 pub mod rng;
+#[cfg(feature = "snapshot")]
 pub mod snapshot;
 pub mod storage;
 pub mod validate;
 
 pub use def::{BedDef, Bottom, Lateral};
 pub use error::{Error, Invariant};
+#[cfg(feature = "metrics")]
 pub use metrics::{Metrics, MetricsDef};
 pub use storage::{Bed, BedMut, BedRef, BedState, Counters, Disk, Layout, grid_words_default};
 

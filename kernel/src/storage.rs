@@ -364,6 +364,7 @@ impl<'a> BedMut<'a> {
 
     /// Deposits `n` disks by the critical-angle model. Refused as a whole (bed unchanged) when
     /// fewer than `n` places are left.
+    #[cfg(feature = "ca")]
     pub fn deposit(&mut self, n: usize) -> Result<(), Error> {
         if n > self.st.capacity as usize - self.st.len as usize {
             return Err(Error::CapacityExceeded);
@@ -539,6 +540,7 @@ impl<const N: usize, const G: usize> Bed<N, G> {
     }
 
     /// Deposits `n` disks (see [`BedMut::deposit`]).
+    #[cfg(feature = "ca")]
     pub fn deposit(&mut self, n: usize) -> Result<(), Error> {
         self.view_mut().deposit(n)
     }

@@ -2,6 +2,7 @@
 //! The critical-angle model against its definition (conventions.md): the theta_c = 0 crystal,
 //! no overlaps at any theta_c, ballistic deposition at theta_c = 90, the periodic seam, and
 //! determinism.
+#![cfg(all(feature = "ca", feature = "metrics"))]
 
 mod common;
 use common::{HeapBed, dist};

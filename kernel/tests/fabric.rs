@@ -2,6 +2,7 @@
 //! The fabric code against the paper's analytic values (Sec. III.B): p(theta) = cos(theta)/2
 //! gives a = 2/3 and theta_f = 0.5 atan(2) = 31.7175 deg; isotropic and triangular contact sets
 //! give a = 0 and theta_f = 45 deg.
+#![cfg(feature = "metrics")]
 
 use granbed::metrics::Fabric;
 

@@ -7,6 +7,7 @@
 //!
 //! Needs `qemu-system-arm` and the two rustup targets (`.ci/setup.sh` installs them). When they
 //! are missing the test fails and says what to install: it never passes silently.
+#![cfg(all(feature = "ca", feature = "metrics"))]
 
 mod common;
 use common::HeapBed;

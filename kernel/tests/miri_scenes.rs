@@ -2,6 +2,7 @@
 //! Tiny scenes for Miri (rapier's `miri_scenes.rs` idea): every code path of the kernel on beds
 //! small enough to interpret: each boundary, monodisperse and polydisperse, theta_c = 0, 45, 90;
 //! metrics, snapshots, the invariant checker. Also runs, fast, in the ordinary suite.
+#![cfg(all(feature = "ca", feature = "metrics", feature = "snapshot"))]
 
 mod common;
 use common::HeapBed;

@@ -2,6 +2,7 @@
 //! Snapshots lose nothing: a bed saved at any point and restored continues bit for bit like the
 //! uninterrupted run; truncated, corrupted, wrong-version and wrong-capacity input is refused and
 //! leaves the target untouched.
+#![cfg(all(feature = "ca", feature = "snapshot"))]
 
 mod common;
 use common::HeapBed;
