@@ -8,7 +8,8 @@
 //! `Header` is `#[repr(C)]`: a magic number, the bed `kind`, a header format number, the total
 //! size and the byte offset of every array, all relative to the start of the block. Nothing in
 //! the block is a pointer, so a bed is plain data: `memcpy` of the whole block to another
-//! buffer with the same alignment gives an independent, identical bed.
+//! buffer with the same alignment gives an independent, identical bed. The state record has
+//! padding bytes of unspecified value, so compare beds with `gb_bed_state_hash`, not `memcmp`.
 //!
 //! Options considered: an exported opaque storage type `GbBedStorage { uint64_t opaque[N]; }`
 //! (STYLE.md item 15, first form) fixes the capacity at compile time, but a bed's size depends

@@ -56,8 +56,26 @@ impl Mem {
     fn ptr(&mut self) -> *mut c_void {
         self.0.as_mut_ptr().cast()
     }
+    /// The bytes of the buffer, except the `BedState` of a bed placed at its start: a typed
+    /// Rust value whose padding bytes are uninitialised (Miri rightly refuses to read them).
+    /// The state is compared through the state hash instead.
     fn bytes(&self) -> Vec<u8> {
-        self.0.iter().flat_map(|w| w.to_le_bytes()).collect()
+        let all = self.0.len() * 8;
+        let state = core::mem::size_of::<Header>()..plan(KIND_CA, 0, 0).unwrap().disks_off;
+        let p = self.0.as_ptr().cast::<u8>();
+        (0..all)
+            .filter(|k| !state.contains(k))
+            // Safety: k < the buffer's length in bytes; every byte outside the state is
+            // initialised (fill pattern, header, zeroed or written arrays).
+            .map(|k| unsafe { p.add(k).read() })
+            .collect()
+    }
+    /// A byte copy of the buffer, as C's `memcpy` makes it (untyped, padding included).
+    fn memcpy(&self) -> Mem {
+        let mut m = Mem(vec![0; self.0.len()]);
+        // Safety: both buffers hold `len` words and do not overlap.
+        unsafe { core::ptr::copy_nonoverlapping(self.0.as_ptr(), m.0.as_mut_ptr(), self.0.len()) };
+        m
     }
 }
 
@@ -652,7 +670,7 @@ fn outputs_inside_the_bed_are_refused() {
 fn a_bed_is_plain_data() {
     let (m, b) = bed(N / 2);
     let h = hash(b);
-    let mut copy = Mem(m.0.clone());
+    let mut copy = m.memcpy();
     let c = copy.ptr().cast::<GbBed>();
     assert_eq!(hash(c), h);
     // Safety: `c` is a byte copy of a live bed in memory the test owns.
