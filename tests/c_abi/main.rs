@@ -1,0 +1,1038 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! The C ABI through real compilers.
+//!
+//! Builds `libgranbed.a` (`cargo build --release -p granbed-ffi`, once per run), then compiles
+//! and runs the C, C++ and Fortran programs of `examples/` and `tests/c_abi/` against it:
+//!
+//! - the header compiles as C99/C11/C17 and C++11/C++17 with every warning an error;
+//! - the header's version macros, the Fortran module's and `gb_version()` match Cargo.toml;
+//! - the C `_Static_assert` table (`layout.c`) mirrors the Rust const asserts
+//!   (`ffi/src/layout.rs`), covers every field of every header struct, and the Fortran module's
+//!   `bind(C)` types have the same sizes and offsets;
+//! - the Fortran module mirrors every function, argument, struct field and constant of the
+//!   header (names, types, pass-by-value or reference);
+//! - the C (under AddressSanitizer and UndefinedBehaviorSanitizer), C++ (same) and Fortran
+//!   deposit drivers print exactly the report the Rust API gives, for several scenes;
+//! - `bad_input.c` gets the documented status for every bad input, under the sanitizers;
+//! - the sweep's CSV matches the Rust API row by row;
+//! - the documented link line is the one used here and in `examples/Makefile`, and
+//!   `make -C examples test` works.
+//!
+//! A missing compiler fails the test with the apt package to install (`CC`, `CXX`, `FC`,
+//! `MAKE` override the tool names).
+
+use std::collections::BTreeMap;
+use std::env;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::{OnceLock, RwLock, RwLockReadGuard};
+
+/// Flags every C program here is compiled with.
+const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
+/// Flags of the C++ programs.
+const CXX_FLAGS: &[&str] = &["-std=c++17", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
+/// Flags of the Fortran module and programs.
+const F_FLAGS: &[&str] = &[
+    "-std=f2018",
+    "-Wall",
+    "-Wextra",
+    "-fimplicit-none",
+    "-Werror",
+];
+/// AddressSanitizer + UndefinedBehaviorSanitizer, any report fatal (gcc's runtimes).
+const SANITIZE: &[&str] = &[
+    "-g",
+    "-O1",
+    "-fno-omit-frame-pointer",
+    "-fsanitize=address,undefined",
+    "-fno-sanitize-recover=undefined",
+];
+/// What follows the archive on the documented link line (docs/c-abi.md, examples/Makefile).
+const LINK_FLAGS: &[&str] = &["-Wl,--gc-sections"];
+/// The documented C link line, verbatim (docs/c-abi.md).
+const DOC_C_LINE: &str = "cc -std=c99 -O2 -I include examples/c/deposit.c \
+                          target/release/libgranbed.a -Wl,--gc-sections -o deposit";
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf()
+}
+
+/// A scratch directory for this test binary's outputs.
+fn out(sub: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("c_abi")
+        .join(sub);
+    fs::create_dir_all(&d).expect("create scratch dir");
+    d
+}
+
+/// Runs `cmd`; panics with its command line and output unless it exits 0. Returns stdout.
+fn run(cmd: &mut Command) -> String {
+    let o = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
+    if !o.status.success() {
+        panic!(
+            "{cmd:?} failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+            o.status,
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    String::from_utf8(o.stdout).expect("utf-8 output")
+}
+
+/// The tool named by `var` (or `default`); panics with the apt package to install if missing.
+fn tool(var: &str, default: &str, apt: &str) -> String {
+    let t = env::var(var).unwrap_or_else(|_| default.to_string());
+    match Command::new(&t).arg("--version").output() {
+        Ok(o) if o.status.success() => t,
+        _ => panic!(
+            "`{t}` not found: the C ABI tests need it. Install it with \
+             `apt-get install -y --no-install-recommends {apt}` (or set {var} to another tool)."
+        ),
+    }
+}
+
+fn cc() -> String {
+    tool("CC", "cc", "gcc")
+}
+fn cxx() -> String {
+    tool("CXX", "c++", "g++")
+}
+fn fc() -> String {
+    tool("FC", "gfortran", "gfortran")
+}
+
+/// `target/release/libgranbed.a`, built once per test run by cargo itself.
+fn archive() -> &'static Path {
+    static A: OnceLock<PathBuf> = OnceLock::new();
+    A.get_or_init(|| {
+        let cargo = env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let json = run(Command::new(cargo)
+            .current_dir(root())
+            .args([
+                "build",
+                "--release",
+                "-p",
+                "granbed-ffi",
+                "--message-format=json",
+            ])
+            // Do not hand the outer cargo's jobserver to the inner one.
+            .env_remove("CARGO_MAKEFLAGS")
+            .env_remove("MAKEFLAGS")
+            .env_remove("MFLAGS"));
+        let path = json
+            .lines()
+            .filter(|l| l.contains("\"compiler-artifact\"") && l.contains("libgranbed.a"))
+            .find_map(|l| {
+                let s = &l[l.find("\"filenames\":[\"")? + 14..];
+                Some(PathBuf::from(&s[..s.find('"')?]))
+            })
+            .expect("cargo reported no libgranbed.a");
+        assert!(path.is_file(), "{} missing", path.display());
+        path
+    })
+}
+
+/// Held (shared) while a test links against the archive, and exclusively by the Makefile test,
+/// whose `cargo build` could otherwise replace the archive under a running link.
+static ARCHIVE_USE: RwLock<()> = RwLock::new(());
+
+fn linking() -> RwLockReadGuard<'static, ()> {
+    ARCHIVE_USE.read().unwrap_or_else(|e| e.into_inner())
+}
+
+fn include() -> PathBuf {
+    root().join("include")
+}
+
+/// Compiles and links one C or C++ program against the archive with the documented link flags.
+fn build(compiler: &str, flags: &[&str], extra: &[&str], src: &Path, exe: &Path) {
+    let _shared = linking();
+    run(Command::new(compiler)
+        .args(flags)
+        .args(extra)
+        .arg("-I")
+        .arg(include())
+        .arg(src)
+        .arg(archive())
+        .args(LINK_FLAGS)
+        .arg("-o")
+        .arg(exe));
+}
+
+/// The Fortran module compiled once: (directory of granbed.mod, object file).
+fn fortran_module() -> &'static (PathBuf, PathBuf) {
+    static M: OnceLock<(PathBuf, PathBuf)> = OnceLock::new();
+    M.get_or_init(|| {
+        let dir = out("fortran");
+        let obj = dir.join("granbed_mod.o");
+        run(Command::new(fc())
+            .args(F_FLAGS)
+            .arg("-J")
+            .arg(&dir)
+            .arg("-c")
+            .arg(include().join("granbed.f90"))
+            .arg("-o")
+            .arg(&obj));
+        (dir, obj)
+    })
+}
+
+/// Compiles and links a Fortran program that uses the module.
+fn build_fortran(src: &Path, exe: &Path) {
+    let (dir, obj) = fortran_module();
+    let _shared = linking();
+    run(Command::new(fc())
+        .args(F_FLAGS)
+        .arg("-I")
+        .arg(dir)
+        .arg(src)
+        .arg(obj)
+        .arg(archive())
+        .args(LINK_FLAGS)
+        .arg("-o")
+        .arg(exe));
+}
+
+/// Runs a sanitized program: any ASan or UBSan report makes it exit non-zero.
+fn run_sanitized(exe: &Path, args: &[&str]) -> String {
+    run(Command::new(exe)
+        .args(args)
+        .env(
+            "ASAN_OPTIONS",
+            "detect_leaks=1:abort_on_error=0:exitcode=23",
+        )
+        .env(
+            "UBSAN_OPTIONS",
+            "print_stacktrace=1:halt_on_error=1:exitcode=24",
+        ))
+}
+
+fn read(p: impl AsRef<Path>) -> String {
+    let p = p.as_ref();
+    fs::read_to_string(p).unwrap_or_else(|e| panic!("read {}: {e}", p.display()))
+}
+
+fn header() -> String {
+    // Build first: build.rs writes the header.
+    archive();
+    read(include().join("granbed.h"))
+}
+
+/// Removes C comments (block and line).
+fn strip_c_comments(s: &str) -> String {
+    let mut o = String::new();
+    let mut rest = s;
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix("/*") {
+            rest = &r[r.find("*/").map_or(r.len(), |k| k + 2)..];
+        } else if let Some(r) = rest.strip_prefix("//") {
+            rest = &r[r.find('\n').unwrap_or(r.len())..];
+        } else {
+            let c = rest.chars().next().unwrap();
+            o.push(c);
+            rest = &rest[c.len_utf8()..];
+        }
+    }
+    o
+}
+
+/// `#define NAME value` macros of the header.
+fn header_defines(h: &str) -> BTreeMap<String, String> {
+    h.lines()
+        .filter_map(|l| l.strip_prefix("#define "))
+        .filter_map(|l| {
+            let mut it = l.splitn(2, ' ');
+            Some((it.next()?.to_string(), it.next()?.trim().to_string()))
+        })
+        .collect()
+}
+
+/// `GB_*` enum constants of the header: name -> value.
+fn header_enum_constants(h: &str) -> BTreeMap<String, i64> {
+    strip_c_comments(h)
+        .lines()
+        .filter_map(|l| {
+            let (n, v) = l.trim().trim_end_matches(',').split_once(" = ")?;
+            if !n.starts_with("GB_") || n.contains(' ') {
+                return None;
+            }
+            Some((n.to_string(), v.parse().expect("integer enum value")))
+        })
+        .collect()
+}
+
+/// One C function prototype: return type, name, parameters (type, name).
+#[derive(Debug)]
+struct Proto {
+    ret: String,
+    name: String,
+    params: Vec<(String, String)>,
+}
+
+/// Normalises a C type: single spaces, `*` attached (`const struct GbBedDef *`).
+fn norm_type(t: &str) -> String {
+    let t = t.replace('*', " * ");
+    let w: Vec<&str> = t.split_whitespace().collect();
+    w.join(" ").replace("* *", "**")
+}
+
+/// Every `gb_*` function of the header.
+fn header_protos(h: &str) -> Vec<Proto> {
+    let code = strip_c_comments(h);
+    let start = code.find("extern \"C\" {").expect("extern C block") + 12;
+    let body: String = code[start..]
+        .lines()
+        .filter(|l| !l.trim_start().starts_with('#'))
+        .collect::<Vec<_>>()
+        .join("\n")
+        .replace("GB_MUST_USE", "");
+    let mut protos = Vec::new();
+    for stmt in body.split(';') {
+        let s = stmt.split_whitespace().collect::<Vec<_>>().join(" ");
+        let Some(open) = s.find("gb_") else { continue };
+        let Some(paren) = s[open..].find('(') else {
+            continue;
+        };
+        let name = s[open..open + paren].to_string();
+        let ret = norm_type(&s[..open]);
+        let args = &s[open + paren + 1..s.rfind(')').expect("closing paren")];
+        let params = if args.trim() == "void" {
+            Vec::new()
+        } else {
+            args.split(',')
+                .map(|a| {
+                    let a = a.trim();
+                    let k = a
+                        .rfind(|c: char| !(c.is_alphanumeric() || c == '_'))
+                        .expect("parameter name");
+                    (norm_type(&a[..=k]), a[k + 1..].to_string())
+                })
+                .collect()
+        };
+        protos.push(Proto { ret, name, params });
+    }
+    protos
+}
+
+/// Fields of every `typedef struct GbX { ... } GbX;` of the header: (C type, name, array length).
+fn header_structs(h: &str) -> BTreeMap<String, Vec<(String, String, Option<usize>)>> {
+    let code = strip_c_comments(h);
+    let mut out = BTreeMap::new();
+    let mut rest = code.as_str();
+    while let Some(k) = rest.find("typedef struct ") {
+        rest = &rest[k + 15..];
+        let Some(brace) = rest.find('{') else { break };
+        let name = rest[..brace].trim().to_string();
+        if name.contains(';') {
+            continue; // an opaque typedef
+        }
+        let end = rest.find('}').expect("struct end");
+        let fields = rest[brace + 1..end]
+            .split(';')
+            .map(str::trim)
+            .filter(|f| !f.is_empty())
+            .map(|f| {
+                let (decl, len) = match f.split_once('[') {
+                    Some((d, l)) => (
+                        d,
+                        Some(l.trim_end_matches(']').parse().expect("array length")),
+                    ),
+                    None => (f, None),
+                };
+                let k = decl.rfind(' ').expect("field type");
+                (norm_type(&decl[..k]), decl[k + 1..].to_string(), len)
+            })
+            .collect();
+        out.insert(name, fields);
+        rest = &rest[end..];
+    }
+    out
+}
+
+/// The Fortran module with comments removed and continuation lines joined.
+fn fortran_lines(src: &str) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut cur = String::new();
+    for raw in src.lines() {
+        let l = match raw.find('!') {
+            Some(k) if !raw[..k].contains('"') => &raw[..k],
+            _ => raw,
+        };
+        let l = l.trim();
+        let l = l.strip_prefix('&').unwrap_or(l).trim();
+        if let Some(head) = l.strip_suffix('&') {
+            cur.push_str(head.trim());
+            cur.push(' ');
+        } else {
+            cur.push_str(l);
+            if !cur.trim().is_empty() {
+                lines.push(cur.trim().to_string());
+            }
+            cur.clear();
+        }
+    }
+    lines
+}
+
+/// A Fortran declaration `type-spec, attrs :: a, b(0:7)`.
+struct Decl {
+    /// Type spec, lower case, no spaces (`integer(c_size_t)`).
+    ty: String,
+    /// Attributes joined by commas (`value`, `intent(out)`, ...).
+    attrs: String,
+    /// Declared names with their explicit extent, if any.
+    names: Vec<(String, Option<usize>)>,
+}
+
+/// One `bind(C)` interface of the module.
+struct Interface {
+    args: Vec<String>,
+    result: String,
+    /// Dummy name -> (type spec, attributes).
+    decls: BTreeMap<String, (String, String)>,
+}
+
+/// Parses a declaration line (None for anything else).
+fn fortran_decl(l: &str) -> Option<Decl> {
+    let (lhs, names) = l.split_once("::")?;
+    let mut parts = lhs.split(',').map(str::trim);
+    let ty = parts.next()?.to_lowercase().replace(' ', "");
+    let attrs: Vec<String> = parts.map(|p| p.to_lowercase().replace(' ', "")).collect();
+    let names = names
+        .split(',')
+        .map(str::trim)
+        .map(|n| match n.split_once('(') {
+            Some((n, dims)) => {
+                let dims = dims.trim_end_matches(')');
+                // Explicit shape `(n)` or `(lo:hi)`; anything else (deferred shape) is None.
+                let ext = match dims.split_once(':') {
+                    Some((lo, hi)) => match (lo.trim().parse::<i64>(), hi.trim().parse::<i64>()) {
+                        (Ok(lo), Ok(hi)) => Some((hi - lo + 1) as usize),
+                        _ => None,
+                    },
+                    None => dims.trim().parse().ok(),
+                };
+                (n.trim().to_string(), ext)
+            }
+            None => (n.to_string(), None),
+        })
+        .collect();
+    Some(Decl {
+        ty,
+        attrs: attrs.join(","),
+        names,
+    })
+}
+
+/// The Fortran spelling of a C parameter (type-spec, attribute), by the module's mapping.
+/// `next` is the name of the following parameter: a pointer followed by its length (`cap`,
+/// `nbins`) is a buffer, passed as `type(c_ptr), value` so that NULL can be given.
+fn fortran_param(c: &str, next: Option<&str>) -> (String, String) {
+    let s = |a: &str, b: &str| (a.to_string(), b.to_string());
+    let buffer = matches!(next, Some("cap" | "nbins")) && !c.starts_with("const ");
+    match c {
+        "uint32_t" => s("integer(c_int32_t)", "value"),
+        "size_t" => s("integer(c_size_t)", "value"),
+        "void *" | "struct GbBed *" | "const struct GbBed *" => s("type(c_ptr)", "value"),
+        "struct GbBed **" => s("type(c_ptr)", "intent(out)"),
+        _ if buffer && c.ends_with(" *") => s("type(c_ptr)", "value"),
+        "size_t *" => s("integer(c_size_t)", "intent(out)"),
+        "uint64_t *" => s("integer(c_int64_t)", "intent(out)"),
+        _ => {
+            if let Some(t) = c
+                .strip_prefix("const struct ")
+                .and_then(|t| t.strip_suffix(" *"))
+            {
+                (format!("type({})", t.to_lowercase()), "intent(in)".into())
+            } else if let Some(t) = c.strip_prefix("struct ").and_then(|t| t.strip_suffix(" *")) {
+                (format!("type({})", t.to_lowercase()), "intent(out)".into())
+            } else {
+                panic!("no Fortran mapping for the C parameter type `{c}`")
+            }
+        }
+    }
+}
+
+/// The Fortran result type of a C return type.
+fn fortran_result(c: &str) -> String {
+    match c {
+        "GbStatus" => "integer(c_int32_t)".into(),
+        "const char *" => "type(c_ptr)".into(),
+        "size_t" => "integer(c_size_t)".into(),
+        _ => match c.strip_prefix("struct ") {
+            Some(t) => format!("type({})", t.to_lowercase()),
+            None => panic!("no Fortran mapping for the C return type `{c}`"),
+        },
+    }
+}
+
+/// The Fortran component type of a C field type.
+fn fortran_field(c: &str) -> String {
+    match c {
+        "double" => "real(c_double)".into(),
+        "uint64_t" => "integer(c_int64_t)".into(),
+        "uint32_t" => "integer(c_int32_t)".into(),
+        _ => match c.strip_prefix("struct ") {
+            Some(t) => format!("type({})", t.to_lowercase()),
+            None => panic!("no Fortran mapping for the C field type `{c}`"),
+        },
+    }
+}
+
+#[test]
+fn header_compiles_as_c_and_cpp() {
+    header();
+    let src = root().join("tests/c_abi/header_only.c");
+    let o = out("header");
+    for std in ["-std=c99", "-std=c11", "-std=c17"] {
+        run(Command::new(cc())
+            .args([
+                "-x",
+                "c",
+                std,
+                "-Wall",
+                "-Wextra",
+                "-Wpedantic",
+                "-Werror",
+                "-c",
+            ])
+            .arg("-I")
+            .arg(include())
+            .arg(&src)
+            .arg("-o")
+            .arg(o.join("c.o")));
+    }
+    for std in ["-std=c++11", "-std=c++17"] {
+        run(Command::new(cxx())
+            .args([
+                "-x",
+                "c++",
+                std,
+                "-Wall",
+                "-Wextra",
+                "-Wpedantic",
+                "-Werror",
+                "-c",
+            ])
+            .arg("-I")
+            .arg(include())
+            .arg(&src)
+            .arg("-o")
+            .arg(o.join("cpp.o")));
+    }
+    let h = header();
+    assert!(h.contains("Generated by cbindgen 0.29.4") && h.contains("Do not edit"));
+    assert!(h.contains("#ifndef GRANBED_H") && h.contains("extern \"C\" {"));
+}
+
+#[test]
+fn version_macros_match_cargo_toml() {
+    let d = header_defines(&header());
+    let v = |k: &str| d.get(k).unwrap_or_else(|| panic!("{k} missing")).clone();
+    assert_eq!(v("GB_VERSION_MAJOR"), env!("CARGO_PKG_VERSION_MAJOR"));
+    assert_eq!(v("GB_VERSION_MINOR"), env!("CARGO_PKG_VERSION_MINOR"));
+    assert_eq!(v("GB_VERSION_PATCH"), env!("CARGO_PKG_VERSION_PATCH"));
+    assert_eq!(
+        v("GB_VERSION_STRING"),
+        format!("\"{}\"", env!("CARGO_PKG_VERSION"))
+    );
+    assert_eq!(
+        env!("CARGO_PKG_VERSION"),
+        granbed::VERSION,
+        "ffi and kernel versions differ"
+    );
+    // The workspace version is the one in the root Cargo.toml.
+    let toml = read(root().join("Cargo.toml"));
+    let ws = &toml[toml
+        .find("[workspace.package]")
+        .expect("[workspace.package]")..];
+    let line = ws
+        .lines()
+        .find(|l| l.starts_with("version"))
+        .expect("version");
+    assert_eq!(line.split('"').nth(1), Some(env!("CARGO_PKG_VERSION")));
+    // The Fortran module carries its own copy.
+    let f = fortran_lines(&read(include().join("granbed.f90")));
+    for (k, want) in [
+        (
+            "GB_VERSION_MAJOR",
+            env!("CARGO_PKG_VERSION_MAJOR").to_string(),
+        ),
+        (
+            "GB_VERSION_MINOR",
+            env!("CARGO_PKG_VERSION_MINOR").to_string(),
+        ),
+        (
+            "GB_VERSION_PATCH",
+            env!("CARGO_PKG_VERSION_PATCH").to_string(),
+        ),
+        (
+            "GB_VERSION_STRING",
+            format!("\"{}\"", env!("CARGO_PKG_VERSION")),
+        ),
+    ] {
+        let l = f
+            .iter()
+            .find(|l| l.contains(&format!(":: {k} =")))
+            .unwrap_or_else(|| panic!("{k} missing from granbed.f90"));
+        assert_eq!(
+            l.rsplit("= ").next().unwrap().trim(),
+            want,
+            "{k} in granbed.f90"
+        );
+    }
+    // gb_version() against the macros: checked at run time by bad_input.c.
+}
+
+#[test]
+fn layout_tables_agree() {
+    // Rust const asserts.
+    let rs = read(root().join("ffi/src/layout.rs"));
+    let mut rust = Vec::new();
+    for l in rs.lines().map(str::trim) {
+        for (pre, kind) in [("assert_size!(", "SIZE"), ("assert_offset!(", "OFFSET")] {
+            if let Some(a) = l.strip_prefix(pre).and_then(|a| a.strip_suffix(");")) {
+                rust.push(format!("{kind}({a})"));
+            }
+        }
+    }
+    // C _Static_assert table.
+    let c = read(root().join("tests/c_abi/layout.c"));
+    let table = &c[c
+        .find("#define GB_LAYOUT(SIZE, OFFSET)")
+        .expect("GB_LAYOUT")..];
+    let table = &table[..table.find("\n\n").expect("end of table")];
+    let ctab: Vec<String> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.trim().trim_end_matches('\\').trim().to_string())
+        .collect();
+    assert_eq!(
+        ctab, rust,
+        "tests/c_abi/layout.c and ffi/src/layout.rs disagree"
+    );
+    assert!(rust.len() > 50);
+    // Every struct of the header and every field has its line.
+    for (name, fields) in header_structs(&header()) {
+        assert!(
+            rust.iter()
+                .any(|l| l.starts_with(&format!("SIZE({name}, "))),
+            "no size assert for {name}"
+        );
+        for (_, f, _) in fields {
+            assert!(
+                rust.iter()
+                    .any(|l| l.starts_with(&format!("OFFSET({name}, {f}, "))),
+                "no offset assert for {name}.{f}"
+            );
+        }
+    }
+    // Compiled as C11 (the asserts hold) and run; the Fortran types give the same numbers.
+    let o = out("layout");
+    build(
+        &cc(),
+        &["-std=c11", "-Wall", "-Wextra", "-Wpedantic", "-Werror"],
+        &[],
+        &root().join("tests/c_abi/layout.c"),
+        &o.join("layout_c"),
+    );
+    build_fortran(&root().join("tests/c_abi/layout.f90"), &o.join("layout_f"));
+    let c_out = run(&mut Command::new(o.join("layout_c")));
+    let f_out = run(&mut Command::new(o.join("layout_f")));
+    assert_eq!(c_out.lines().count(), rust.len());
+    assert_eq!(
+        f_out, c_out,
+        "Fortran bind(C) types differ from the C structs"
+    );
+}
+
+#[test]
+fn fortran_module_mirrors_header() {
+    let h = header();
+    let f = fortran_lines(&read(include().join("granbed.f90")));
+
+    // Constants: every GB_* enum value, same number.
+    let fconst: BTreeMap<String, i64> = f
+        .iter()
+        .filter(|l| l.starts_with("integer(c_int32_t), parameter"))
+        .filter_map(|l| {
+            let (n, v) = l.split_once("::")?.1.split_once('=')?;
+            Some((
+                n.trim().to_string(),
+                v.trim().trim_end_matches("_c_int32_t").parse().ok()?,
+            ))
+        })
+        .collect();
+    assert_eq!(
+        fconst,
+        header_enum_constants(&h),
+        "constants of granbed.f90 and granbed.h differ"
+    );
+
+    // Structs: same components, same order, same types.
+    let structs = header_structs(&h);
+    let mut ftypes: BTreeMap<String, Vec<(String, String, Option<usize>)>> = BTreeMap::new();
+    let mut cur: Option<String> = None;
+    for l in &f {
+        if let Some(n) = l.strip_prefix("type, bind(C), public :: ") {
+            cur = Some(n.trim().to_string());
+            ftypes.insert(n.trim().to_string(), Vec::new());
+        } else if l.starts_with("end type") {
+            cur = None;
+        } else if let (Some(c), Some(d)) = (&cur, fortran_decl(l)) {
+            for (n, ext) in d.names {
+                ftypes.get_mut(c).unwrap().push((d.ty.clone(), n, ext));
+            }
+        }
+    }
+    assert_eq!(
+        ftypes.keys().collect::<Vec<_>>(),
+        structs.keys().collect::<Vec<_>>(),
+        "bind(C) types of granbed.f90 vs structs of granbed.h"
+    );
+    for (name, fields) in &structs {
+        let want: Vec<(String, String, Option<usize>)> = fields
+            .iter()
+            .map(|(t, n, len)| (fortran_field(t), n.clone(), *len))
+            .collect();
+        assert_eq!(ftypes[name], want, "components of {name}");
+    }
+
+    // Functions: every header function has one interface, same argument names in the same
+    // order, each with the mapped type and passing convention, and the mapped result.
+    let mut fns: BTreeMap<String, Interface> = BTreeMap::new();
+    let mut i = 0;
+    while i < f.len() {
+        let l = &f[i];
+        if l.starts_with("function ") && l.contains("bind(C, name=\"gb_") {
+            let name = l[9..l.find('(').unwrap()].trim().to_string();
+            let args: Vec<String> = l[l.find('(').unwrap() + 1..l.find(')').unwrap()]
+                .split(',')
+                .map(|a| a.trim().to_string())
+                .filter(|a| !a.is_empty())
+                .collect();
+            let cname = l
+                .split("name=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            assert_eq!(cname, name, "bind(C) name of {name}");
+            let res = l
+                .split("result(")
+                .nth(1)
+                .unwrap()
+                .split(')')
+                .next()
+                .unwrap()
+                .to_string();
+            let mut decls = BTreeMap::new();
+            i += 1;
+            while !f[i].starts_with("end function") {
+                if let Some(d) = fortran_decl(&f[i])
+                    && !f[i].starts_with("import")
+                {
+                    for (n, _) in d.names {
+                        decls.insert(n, (d.ty.clone(), d.attrs.clone()));
+                    }
+                }
+                i += 1;
+            }
+            fns.insert(
+                name,
+                Interface {
+                    args,
+                    result: res,
+                    decls,
+                },
+            );
+        }
+        i += 1;
+    }
+    let protos = header_protos(&h);
+    assert!(
+        protos.len() >= 19,
+        "parsed only {} prototypes",
+        protos.len()
+    );
+    let names: Vec<&String> = protos
+        .iter()
+        .map(|p| &p.name)
+        .filter(|n| fns.contains_key(*n))
+        .collect();
+    assert_eq!(
+        names.len(),
+        protos.len(),
+        "functions missing from granbed.f90: {:?}",
+        protos
+            .iter()
+            .map(|p| &p.name)
+            .filter(|n| !fns.contains_key(*n))
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(
+        fns.len(),
+        protos.len(),
+        "granbed.f90 has interfaces the header lacks"
+    );
+    for p in &protos {
+        let Interface {
+            args,
+            result: res,
+            decls,
+        } = &fns[&p.name];
+        let cnames: Vec<&String> = p.params.iter().map(|(_, n)| n).collect();
+        assert_eq!(
+            args.iter().collect::<Vec<_>>(),
+            cnames,
+            "arguments of {}",
+            p.name
+        );
+        for (k, (ct, n)) in p.params.iter().enumerate() {
+            let next = p.params.get(k + 1).map(|(_, n)| n.as_str());
+            let want = fortran_param(ct, next);
+            assert_eq!(
+                decls.get(n),
+                Some(&want),
+                "{}: argument `{n}` (C `{ct}`)",
+                p.name
+            );
+        }
+        assert_eq!(
+            decls.get(res).map(|(t, _)| t.clone()),
+            Some(fortran_result(&p.ret)),
+            "{}: result (C `{}`)",
+            p.name,
+            p.ret
+        );
+    }
+}
+
+/// Scenes the drivers run: (theta_c, seed, disks). The first is the default scene.
+const SCENES: &[(f64, u64, usize)] = &[
+    (30.0, 1, 1000),
+    (40.0, 7, 500),
+    (0.0, 3, 300),
+    (90.0, 2, 400),
+];
+
+fn scene_args(s: &(f64, u64, usize)) -> [String; 3] {
+    [format!("{}", s.0), s.1.to_string(), s.2.to_string()]
+}
+
+#[test]
+fn drivers_agree_with_rust() {
+    let o = out("drivers");
+    let c = o.join("deposit_c");
+    let c_plain = o.join("deposit_c_plain");
+    let cpp = o.join("deposit_cpp");
+    let f = o.join("deposit_f");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("examples/c/deposit.c"),
+        &c,
+    );
+    build(
+        &cc(),
+        C_FLAGS,
+        &["-O2"],
+        &root().join("examples/c/deposit.c"),
+        &c_plain,
+    );
+    build(
+        &cxx(),
+        CXX_FLAGS,
+        SANITIZE,
+        &root().join("examples/cpp/deposit.cpp"),
+        &cpp,
+    );
+    build_fortran(&root().join("examples/fortran/deposit.f90"), &f);
+    for s in SCENES {
+        let want = granbed_tests::report(s.0, s.1, s.2);
+        let a = scene_args(s);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        assert_eq!(
+            run_sanitized(&c, &a),
+            want,
+            "C driver (ASan/UBSan), scene {s:?}"
+        );
+        assert_eq!(
+            run(Command::new(&c_plain).args(&a)),
+            want,
+            "C driver (-O2), scene {s:?}"
+        );
+        assert_eq!(
+            run_sanitized(&cpp, &a),
+            want,
+            "C++ driver (ASan/UBSan), scene {s:?}"
+        );
+        assert_eq!(
+            run(Command::new(&f).args(&a)),
+            want,
+            "Fortran driver, scene {s:?}"
+        );
+    }
+    // The default scene with no arguments is the first one.
+    assert_eq!(
+        run(&mut Command::new(&c_plain)),
+        granbed_tests::report(30.0, 1, 1000)
+    );
+    assert_eq!(
+        run(&mut Command::new(&f)),
+        granbed_tests::report(30.0, 1, 1000)
+    );
+}
+
+#[test]
+fn c_bad_input_under_sanitizers() {
+    let o = out("bad_input");
+    let exe = o.join("bad_input");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("tests/c_abi/bad_input.c"),
+        &exe,
+    );
+    let text = run_sanitized(&exe, &[]);
+    let last = text.lines().last().unwrap_or_default();
+    let n: usize = last
+        .strip_prefix("bad_input: ")
+        .and_then(|l| l.strip_suffix(" cases passed"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("unexpected end of output: {last}"));
+    assert_eq!(n, text.lines().filter(|l| l.starts_with("ok ")).count());
+    assert!(n >= 150, "only {n} cases ran");
+    // Each status the ABI defines (but the reserved ones) is produced at least once.
+    let h = header_enum_constants(&header());
+    for (name, _) in h.iter().filter(|(n, _)| n.starts_with("GB_STATUS_")) {
+        let reserved = [
+            "GB_STATUS_UNSUPPORTED",
+            "GB_STATUS_PANIC",
+            "GB_STATUS_STORAGE_TOO_SMALL",
+            "GB_STATUS_BAND_EMPTY",
+        ];
+        if !reserved.contains(&name.as_str()) {
+            assert!(
+                text.contains(&format!("-> {name}\n")),
+                "no bad-input case returns {name}"
+            );
+        }
+    }
+}
+
+#[test]
+fn sweep_csv_matches_rust() {
+    let o = out("sweep");
+    let exe = o.join("sweep");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("examples/c/sweep.c"),
+        &exe,
+    );
+    let csv = o.join("sweep.csv");
+    let _ = fs::remove_file(&csv);
+    let args = [
+        "-o",
+        csv.to_str().unwrap(),
+        "-n",
+        "250",
+        "-s",
+        "2",
+        "15",
+        "75",
+        "30",
+    ];
+    assert_eq!(
+        run_sanitized(&exe, &args),
+        "",
+        "sweep printed to stdout with -o"
+    );
+    let text = read(&csv);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("theta_c,seed,deposited,contacts,rho,z,z_bulk,anisotropy,theta_f,h_mean,hash")
+    );
+    let mut want = Vec::new();
+    for theta in [15.0, 45.0, 75.0] {
+        for seed in 1..=2 {
+            want.push(granbed_tests::sweep_row(theta, seed, 250));
+        }
+    }
+    assert_eq!(lines.map(String::from).collect::<Vec<_>>(), want);
+    // Without -o it writes the same CSV to stdout.
+    assert_eq!(run_sanitized(&exe, &args[2..]), text);
+}
+
+#[test]
+fn link_line_is_documented_and_used() {
+    let doc = read(root().join("docs/c-abi.md"));
+    assert!(
+        doc.contains(DOC_C_LINE),
+        "docs/c-abi.md lacks the C link line `{DOC_C_LINE}`"
+    );
+    let mk = read(root().join("examples/Makefile"));
+    let flags = mk
+        .lines()
+        .find_map(|l| l.strip_prefix("GB_LDFLAGS :="))
+        .expect("GB_LDFLAGS in examples/Makefile");
+    assert_eq!(flags.split_whitespace().collect::<Vec<_>>(), LINK_FLAGS);
+    // The documented line, run as written from the workspace root (with `cc` as documented).
+    archive();
+    let o = out("docline");
+    let mut words = DOC_C_LINE.split_whitespace();
+    let compiler = words.next().unwrap();
+    assert_eq!(compiler, "cc");
+    let args: Vec<String> = words
+        .map(|w| {
+            if w == "deposit" {
+                o.join("deposit").display().to_string()
+            } else {
+                w.to_string()
+            }
+        })
+        .collect();
+    {
+        let _shared = linking();
+        run(Command::new(cc()).current_dir(root()).args(&args));
+    }
+    assert_eq!(
+        run(&mut Command::new(o.join("deposit"))),
+        granbed_tests::report(30.0, 1, 1000)
+    );
+}
+
+#[test]
+fn makefile_builds_and_runs() {
+    archive();
+    let make = tool("MAKE", "make", "make");
+    // Needs the three compilers; report a missing one by its package, not as a make error.
+    let (c, cpp, f) = (cc(), cxx(), fc());
+    let b = out("make");
+    let _exclusive = ARCHIVE_USE.write().unwrap_or_else(|e| e.into_inner());
+    let text = run(Command::new(make)
+        .arg("-C")
+        .arg(root().join("examples"))
+        .arg("test")
+        .arg(format!("BUILD={}", b.display()))
+        .arg(format!("CC={c}"))
+        .arg(format!("CXX={cpp}"))
+        .arg(format!("FC={f}"))
+        .env_remove("CARGO_MAKEFLAGS")
+        .env_remove("MAKEFLAGS")
+        .env_remove("MFLAGS"));
+    assert!(text.contains("drivers agree"), "make test output:\n{text}");
+}
