@@ -27,6 +27,9 @@ fn main() {
     for s in SOURCES {
         println!("cargo:rerun-if-changed={s}");
     }
+    // A hand edit or deletion of the header regenerates it (it is rewritten only when its
+    // bytes differ, so this settles after one run).
+    println!("cargo:rerun-if-changed=../include/granbed.h");
 
     let mut cfg =
         cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("read cbindgen.toml");

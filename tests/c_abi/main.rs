@@ -997,12 +997,11 @@ fn link_line_is_documented_and_used() {
     let compiler = words.next().unwrap();
     assert_eq!(compiler, "cc");
     let args: Vec<String> = words
-        .map(|w| {
-            if w == "deposit" {
-                o.join("deposit").display().to_string()
-            } else {
-                w.to_string()
-            }
+        // The output goes to scratch; the archive is wherever cargo put it (CARGO_TARGET_DIR).
+        .map(|w| match w {
+            "deposit" => o.join("deposit").display().to_string(),
+            "target/release/libgranbed.a" => archive().display().to_string(),
+            _ => w.to_string(),
         })
         .collect();
     {
