@@ -4,8 +4,8 @@
 #
 #   make -C examples          the archive (cargo decides whether it needs rebuilding), then
 #                             every driver into examples/build/
-#   make -C examples test     ... and runs them: the C, C++ and Fortran deposit reports must
-#                             be byte-identical (same metrics, same state hash)
+#   make -C examples test     ... and runs them: the C, C++, Fortran and Rust deposit reports
+#                             must be byte-identical (same metrics, same state hash)
 #   make -C examples clean
 #
 # Variables: CC, CXX, FC (default gfortran), CARGO, BUILD (output directory), TARGET_DIR
@@ -60,9 +60,11 @@ test: all
 	$(BUILD)/deposit_f > $(BUILD)/deposit_f.txt
 	cmp $(BUILD)/deposit_c.txt $(BUILD)/deposit_cpp.txt
 	cmp $(BUILD)/deposit_c.txt $(BUILD)/deposit_f.txt
+	cd $(ROOT) && $(CARGO) run -q --release -p granbed-tests --example deposit > $(BUILD)/deposit_rust.txt
+	cmp $(BUILD)/deposit_c.txt $(BUILD)/deposit_rust.txt
 	$(BUILD)/sweep_c -n 200 -s 1 0 90 45 -o $(BUILD)/sweep.csv
 	cat $(BUILD)/deposit_c.txt $(BUILD)/sweep.csv
-	@echo "drivers agree: C, C++ and Fortran print the same report"
+	@echo "drivers agree: C, C++, Fortran and Rust print the same report"
 
 clean:
 	rm -rf $(BUILD)
