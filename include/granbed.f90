@@ -50,6 +50,8 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_STATUS_CAPACITY_EXCEEDED = 106_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_STORAGE_TOO_SMALL = 107_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_BAND_EMPTY = 108_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_STATUS_BAD_SNAPSHOT = 109_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_STATUS_INVARIANT = 110_c_int32_t
 
     !> GbLateral, GbBottom, GbBand: values of the enum-valued uint32_t fields.
     integer(c_int32_t), parameter, public :: GB_LATERAL_PERIODIC = 0_c_int32_t

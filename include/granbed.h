@@ -118,6 +118,16 @@ enum GbStatus
      * The bed is too thin for the density band (kernel `Error::BandEmpty`).
      */
     GB_STATUS_BAND_EMPTY = 108,
+    /**
+     * A snapshot is truncated, corrupted, or of another version or layout (kernel
+     * `Error::BadSnapshot`).
+     */
+    GB_STATUS_BAD_SNAPSHOT = 109,
+    /**
+     * An internal invariant does not hold: a granbed bug, never a user error (kernel
+     * `Error::Invariant`; validation builds only).
+     */
+    GB_STATUS_INVARIANT = 110,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L

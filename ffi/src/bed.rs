@@ -453,7 +453,14 @@ pub unsafe extern "C" fn gb_bed_deposit(bed: *mut GbBed, n: usize) -> GbStatus {
     ptr::status((|| {
         // Safety: forwarded contract.
         let (mut b, _) = unsafe { view_mut(bed) }?;
-        b.deposit(n)?;
+        #[cfg(feature = "ca")]
+        let done = b.deposit(n).map_err(GbStatus::from);
+        #[cfg(not(feature = "ca"))]
+        let done = {
+            let _ = (&mut b, n);
+            Err(GbStatus::Unsupported)
+        };
+        done?;
         Ok(())
     })())
 }

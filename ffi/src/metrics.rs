@@ -8,7 +8,52 @@
 use crate::bed::{GbBed, GbCounters, view};
 use crate::ptr;
 use crate::status::GbStatus;
-use kernel::metrics::{self, Band, Contact, Metrics, MetricsDef};
+use kernel::metrics::{Band, Contact, Metrics, MetricsDef};
+
+/// The kernel's metric computations, or `GB_STATUS_UNSUPPORTED` in a build without the
+/// `metrics` feature (the functions stay in the header either way).
+mod k {
+    use super::*;
+    use kernel::BedRef;
+
+    #[cfg(feature = "metrics")]
+    pub(super) fn measure(b: &BedRef<'_>, d: &MetricsDef) -> Result<Metrics, GbStatus> {
+        Ok(kernel::metrics::measure(b, d)?)
+    }
+    #[cfg(feature = "metrics")]
+    pub(super) fn for_each_contact(
+        b: &BedRef<'_>,
+        tol: f64,
+        f: impl FnMut(Contact),
+    ) -> Result<(), GbStatus> {
+        kernel::metrics::for_each_contact(b, tol, f);
+        Ok(())
+    }
+    #[cfg(feature = "metrics")]
+    pub(super) fn angle_histogram(
+        b: &BedRef<'_>,
+        tol: f64,
+        bins: &mut [u64],
+    ) -> Result<u64, GbStatus> {
+        Ok(kernel::metrics::angle_histogram(b, tol, bins))
+    }
+    #[cfg(not(feature = "metrics"))]
+    pub(super) fn measure(_: &BedRef<'_>, _: &MetricsDef) -> Result<Metrics, GbStatus> {
+        Err(GbStatus::Unsupported)
+    }
+    #[cfg(not(feature = "metrics"))]
+    pub(super) fn for_each_contact(
+        _: &BedRef<'_>,
+        _: f64,
+        _: impl FnMut(Contact),
+    ) -> Result<(), GbStatus> {
+        Err(GbStatus::Unsupported)
+    }
+    #[cfg(not(feature = "metrics"))]
+    pub(super) fn angle_histogram(_: &BedRef<'_>, _: f64, _: &mut [u64]) -> Result<u64, GbStatus> {
+        Err(GbStatus::Unsupported)
+    }
+}
 
 /// Cookie of a `GbMetricsDef` filled by `gb_metrics_def_default()` ("GBMD").
 pub(crate) const METRICS_DEF_COOKIE: u32 = 0x444D_4247;
@@ -211,7 +256,7 @@ pub unsafe extern "C" fn gb_bed_measure(
         // Safety: forwarded contract.
         let (b, span) = unsafe { view(bed) }?;
         span.disjoint(out.cast_const(), 1)?;
-        let m = metrics::measure(&b, &def.to_kernel()?)?;
+        let m = k::measure(&b, &def.to_kernel()?)?;
         // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
         unsafe { out.write(m.into()) };
         Ok(())
@@ -249,20 +294,20 @@ pub unsafe extern "C" fn gb_bed_contacts(
         let tol = def.to_kernel()?.contact_tol;
         // First pass counts, so that nothing is written when the buffer is too small.
         let mut count = 0usize;
-        metrics::for_each_contact(&b, tol, |_| count += 1);
+        k::for_each_contact(&b, tol, |_| count += 1)?;
         if !out.is_null() {
             if cap < count {
                 return Err(GbStatus::BufferTooSmall);
             }
             let mut k = 0usize;
-            metrics::for_each_contact(&b, tol, |c| {
+            self::k::for_each_contact(&b, tol, |c| {
                 if k < count {
                     // Safety: k < count <= cap; `out` is aligned and points to `cap` writable
                     // `GbContact`s outside the bed (checks and contract).
                     unsafe { out.add(k).write(c.into()) };
                 }
                 k += 1;
-            });
+            })?;
         }
         // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
         unsafe { out_count.write(count) };
@@ -298,7 +343,7 @@ pub unsafe extern "C" fn gb_bed_angle_histogram(
         span.disjoint(out_total.cast_const(), 1)?;
         let tol = def.to_kernel()?.contact_tol;
         let total = if bins.is_null() {
-            metrics::angle_histogram(&b, tol, &mut [])
+            k::angle_histogram(&b, tol, &mut [])?
         } else {
             // Safety: `bins` is non-NULL, aligned, outside the bed, and points to `nbins`
             // writable `u64` (checks and contract); zeroing first makes them initialised
@@ -307,7 +352,7 @@ pub unsafe extern "C" fn gb_bed_angle_histogram(
                 core::ptr::write_bytes(bins, 0, nbins);
                 core::slice::from_raw_parts_mut(bins, nbins)
             };
-            metrics::angle_histogram(&b, tol, bins)
+            k::angle_histogram(&b, tol, bins)?
         };
         // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
         unsafe { out_total.write(total) };

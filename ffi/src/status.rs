@@ -55,6 +55,12 @@ pub enum GbStatus {
     StorageTooSmall = 107,
     /// The bed is too thin for the density band (kernel `Error::BandEmpty`).
     BandEmpty = 108,
+    /// A snapshot is truncated, corrupted, or of another version or layout (kernel
+    /// `Error::BadSnapshot`).
+    BadSnapshot = 109,
+    /// An internal invariant does not hold: a granbed bug, never a user error (kernel
+    /// `Error::Invariant`; validation builds only).
+    Invariant = 110,
 }
 
 impl From<Error> for GbStatus {
@@ -69,13 +75,15 @@ impl From<Error> for GbStatus {
             Error::CapacityExceeded => GbStatus::CapacityExceeded,
             Error::StorageTooSmall => GbStatus::StorageTooSmall,
             Error::BandEmpty => GbStatus::BandEmpty,
+            Error::BadSnapshot => GbStatus::BadSnapshot,
+            Error::Invariant(_) => GbStatus::Invariant,
         }
     }
 }
 
 /// Every status, in number order (`gb_status_string` and the tests). Not `pub`: cbindgen would
 /// export it as a macro.
-pub(crate) const ALL_STATUSES: [GbStatus; 18] = [
+pub(crate) const ALL_STATUSES: [GbStatus; 20] = [
     GbStatus::Ok,
     GbStatus::NullArgument,
     GbStatus::BufferTooSmall,
@@ -94,6 +102,8 @@ pub(crate) const ALL_STATUSES: [GbStatus; 18] = [
     GbStatus::CapacityExceeded,
     GbStatus::StorageTooSmall,
     GbStatus::BandEmpty,
+    GbStatus::BadSnapshot,
+    GbStatus::Invariant,
 ];
 
 impl GbStatus {
@@ -124,6 +134,10 @@ impl GbStatus {
             GbStatus::CapacityExceeded => c"disk capacity exhausted",
             GbStatus::StorageTooSmall => c"storage too small for this bed definition",
             GbStatus::BandEmpty => c"bed too thin for the density band",
+            GbStatus::BadSnapshot => {
+                c"snapshot truncated, corrupted, or of another version or layout"
+            }
+            GbStatus::Invariant => c"internal invariant violated (a granbed bug; please report it)",
         }
     }
 }

@@ -39,7 +39,6 @@ pub mod deposition;
 pub mod error;
 pub mod geometry;
 pub mod grid;
-#[cfg(feature = "metrics")]
 pub mod metrics;
 pub mod rng;
 #[cfg(feature = "snapshot")]
@@ -49,7 +48,6 @@ pub mod validate;
 
 pub use def::{BedDef, Bottom, Lateral};
 pub use error::{Error, Invariant};
-#[cfg(feature = "metrics")]
 pub use metrics::{Metrics, MetricsDef};
 pub use storage::{Bed, BedMut, BedRef, BedState, Counters, Disk, Layout, grid_words_default};
 

@@ -17,11 +17,18 @@
 //!   by the midpoint rule.
 //!
 //! Nothing here allocates: per-disk contact counts are taken disk by disk from the grid.
+//! The data types are always available; the computations need the `metrics` feature.
 
+#[cfg(feature = "metrics")]
 use crate::error::Error;
+#[cfg(feature = "metrics")]
 use crate::geometry::{circle_intersections, disk_area_in_band, wrap, wrap_pos};
+#[cfg(feature = "metrics")]
 use crate::grid::{Aabb, Scan};
-use crate::storage::{BedRef, Counters};
+#[cfg(feature = "metrics")]
+use crate::storage::BedRef;
+use crate::storage::Counters;
+#[cfg(feature = "metrics")]
 use glam::DVec2;
 
 /// Which band the solid fraction is measured in.
@@ -171,6 +178,7 @@ impl Fabric {
 
 /// Calls `f(i, j, n)` for every disk `j` in contact with the deposited disk `i` (every
 /// periodic image counted), `n` the unit vector from j to i.
+#[cfg(feature = "metrics")]
 fn for_each_neighbour(bed: &BedRef<'_>, i: usize, tol: f64, mut f: impl FnMut(usize, DVec2)) {
     let disks = bed.disks();
     let g = bed.grid();
@@ -198,6 +206,7 @@ fn for_each_neighbour(bed: &BedRef<'_>, i: usize, tol: f64, mut f: impl FnMut(us
 }
 
 /// Calls `f(contact)` once for every contact with a deposited disk.
+#[cfg(feature = "metrics")]
 pub fn for_each_contact(bed: &BedRef<'_>, tol: f64, mut f: impl FnMut(Contact)) {
     let nb = bed.state().base_count();
     for i in nb..bed.disks().len() {
@@ -217,6 +226,7 @@ pub fn for_each_contact(bed: &BedRef<'_>, tol: f64, mut f: impl FnMut(Contact)) 
 }
 
 /// Copies the contacts into `out` (as many as fit) and returns how many there are.
+#[cfg(feature = "metrics")]
 pub fn contacts_into(bed: &BedRef<'_>, tol: f64, out: &mut [Contact]) -> usize {
     let mut n = 0;
     for_each_contact(bed, tol, |c| {
@@ -230,6 +240,7 @@ pub fn contacts_into(bed: &BedRef<'_>, tol: f64, out: &mut [Contact]) -> usize {
 
 /// Histogram of contact directions over (-90, 90] in `bins.len()` equal bins (bin b covers
 /// (-90 + b w, -90 + (b + 1) w], w = 180 / bins); returns the number of contacts.
+#[cfg(feature = "metrics")]
 pub fn angle_histogram(bed: &BedRef<'_>, tol: f64, bins: &mut [u64]) -> u64 {
     bins.fill(0);
     let nb = bins.len();
@@ -247,6 +258,7 @@ pub fn angle_histogram(bed: &BedRef<'_>, tol: f64, bins: &mut [u64]) -> u64 {
 
 /// Height of the top envelope above `x`: the highest point of any disk over that abscissa,
 /// ignoring disk `skip` (pass `usize::MAX` to ignore none). The floor counts as height 0.
+#[cfg(feature = "metrics")]
 pub fn envelope_at(bed: &BedRef<'_>, x: f64, skip: usize) -> f64 {
     let st = bed.state();
     let def = st.def();
@@ -293,6 +305,7 @@ pub fn envelope_at(bed: &BedRef<'_>, x: f64, skip: usize) -> f64 {
 /// The envelope is the upper envelope of concave arcs, so its local minima lie where the
 /// maximising arc changes: at an intersection of two arcs, or just past the end of an arc
 /// (where the envelope drops to the arc below). Both kinds of point are evaluated.
+#[cfg(feature = "metrics")]
 fn envelope_min(bed: &BedRef<'_>, h0: f64) -> f64 {
     let st = bed.state();
     let def = st.def();
@@ -342,6 +355,7 @@ fn envelope_min(bed: &BedRef<'_>, h0: f64) -> f64 {
 }
 
 /// Computes every metric of the bed.
+#[cfg(feature = "metrics")]
 pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
     if !def.contact_tol.is_finite() {
         return Err(Error::NonFinite);

@@ -921,6 +921,10 @@ fn c_bad_input_under_sanitizers() {
             "GB_STATUS_PANIC",
             "GB_STATUS_STORAGE_TOO_SMALL",
             "GB_STATUS_BAND_EMPTY",
+            // No snapshot entry point in the C ABI yet (the kernel has them; issue 8).
+            "GB_STATUS_BAD_SNAPSHOT",
+            // A bug indicator of validation builds: no input can produce it.
+            "GB_STATUS_INVARIANT",
         ];
         if !reserved.contains(&name.as_str()) {
             assert!(
