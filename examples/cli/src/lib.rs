@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! The `granbed` command-line driver (std; the kernel it drives stays `no_std`).
+//!
+//! - `granbed sweep` ([`sweep`]): the critical-angle model over a list of theta_c, many runs
+//!   each, spread over the cores; one CSV row per run and a table of means. Bare `granbed` or
+//!   `granbed sweep` runs the paper's Fig. 2 sweep (0..90 degrees in 5 degree steps, 30 runs of
+//!   1000 disks on a 32 d wide periodic bed).
+//! - `granbed bed` ([`bed`]): one bed's disks and contacts as CSV, for pictures.
+//!
+//! Bed storage is on the heap ([`heap::HeapBed`]) and lent to the kernel as slices.
+#![forbid(unsafe_code)]
+
+pub mod bed;
+pub mod error;
+pub mod heap;
+pub mod model;
+pub mod sweep;
+pub mod theta;
+
+use clap::{Parser, Subcommand};
+pub use error::CliError;
+
+/// Command line of `granbed`.
+#[derive(Parser, Debug)]
+#[command(
+    name = "granbed",
+    version,
+    about = "Random deposition of 2D granular beds (granbed kernel)"
+)]
+pub struct Cli {
+    /// What to do (default: `sweep` with its defaults).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// Subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Sweep theta_c: one bed per (angle, run), CSV rows and a table of means.
+    Sweep(sweep::SweepArgs),
+    /// Build one bed and write its disks and contacts as CSV.
+    Bed(bed::BedArgs),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        None => sweep::sweep(&sweep::SweepArgs::default()),
+        Some(Command::Sweep(a)) => sweep::sweep(&a),
+        Some(Command::Bed(a)) => bed::bed(&a),
+    }
+}
