@@ -283,7 +283,9 @@ pub fn write_table<W: Write>(mut w: W, cfg: &SweepConfig, s: &[Summary]) -> std:
         format!("{:>wd$}", format!("{:.p$} +- {se}", st.mean))
     };
     for x in s {
-        let note = if x.rho.n < x.runs {
+        let note = if x.rho.n == 0 {
+            "  (rho: bed too thin for the density band in every run)".to_string()
+        } else if x.rho.n < x.runs {
             format!("  (rho over {} runs: band empty in the others)", x.rho.n)
         } else {
             String::new()
