@@ -315,6 +315,11 @@ impl<'b> Ctx<'b> {
             }
         };
         check(&event, &mut a);
+        // Without a floor, a stick decided by the event contact is final (settle tests floor,
+        // then stick, then local minimum), so the neighbour scan below cannot change the outcome.
+        if a.stick && !self.floor {
+            return a;
+        }
         let reach = r + self.rmax;
         self.near(p, Aabb::around(p.x, p.y, reach), reach, |c, rk, k| {
             let o = Obs::Disk { k, c, r: rk };

@@ -98,8 +98,19 @@ impl GridDims {
 
     #[inline]
     fn cell_index(&self, col: i64, row: i64) -> usize {
-        let c = col.rem_euclid(self.ncol as i64) as usize;
-        let r = row.rem_euclid(self.nrow as i64) as usize;
+        // Two hardware divisions per visited cell otherwise; columns are always in range and
+        // rows nearly always.
+        let (n, m) = (self.ncol as i64, self.nrow as i64);
+        let c = if (0..n).contains(&col) {
+            col as usize
+        } else {
+            col.rem_euclid(n) as usize
+        };
+        let r = if (0..m).contains(&row) {
+            row as usize
+        } else {
+            row.rem_euclid(m) as usize
+        };
         self.ncol as usize + r * self.ncol as usize + c
     }
 
