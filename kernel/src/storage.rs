@@ -118,6 +118,19 @@ impl Layout {
         })
     }
 
+    /// The layout of `capacity` disks over an `ncol` x `nrow` grid, computable at compile time:
+    /// `const BYTES: usize = Layout::from_dims(332, 32, 31).total_bytes();` sizes a static
+    /// buffer for the default bed with 300 deposited disks (ncol = floor(width / (2 r_max)),
+    /// nrow as [`grid_rows_for`] or `BedDef::grid_rows`).
+    pub const fn from_dims(capacity: usize, ncol: u32, nrow: u32) -> Layout {
+        Layout {
+            capacity,
+            ncol,
+            nrow,
+            grid_words: GridDims::words(ncol, nrow),
+        }
+    }
+
     /// Bytes of the three arrays (disks, links, grid), excluding the [`BedState`].
     pub const fn array_bytes(&self) -> usize {
         self.capacity * (core::mem::size_of::<Disk>() + 4) + self.grid_words * 4

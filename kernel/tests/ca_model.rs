@@ -327,3 +327,22 @@ fn the_invariant_checker_catches_a_planted_overlap() {
     bed.disks[n - 1].y = bed.disks[n - 2].y + 0.3;
     assert!(granbed::validate::check_bed(&bed.bed()).is_err());
 }
+
+#[test]
+fn a_bed_uses_exactly_the_bytes_its_layout_declares() {
+    use granbed::{Bed, BedState, Layout};
+    const LAYOUT: Layout = Layout::from_dims(332, 32, 31);
+    const BYTES: usize = LAYOUT.total_bytes();
+    let def = BedDef::default();
+    assert_eq!(
+        Layout::for_def(&def, 332).unwrap(),
+        LAYOUT,
+        "the const layout is the runtime one"
+    );
+    // The owned bed is the state plus the three arrays, nothing hidden.
+    assert_eq!(std::mem::size_of::<Bed<332, { 32 * 32 }>>(), BYTES);
+    assert_eq!(
+        BYTES,
+        std::mem::size_of::<BedState>() + 332 * 28 + 32 * 32 * 4
+    );
+}
