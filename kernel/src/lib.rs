@@ -27,6 +27,7 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod cd;
 pub mod def;
 pub mod deposition;
 pub mod error;
@@ -36,6 +37,7 @@ pub mod metrics;
 pub mod rng;
 pub mod storage;
 
+pub use cd::{CdBed, CdDef, CdLayout, CdMut, CdRef, CdState, SettleDef, SolverDef, StepStats};
 pub use def::{BedDef, Bottom, Lateral};
 pub use error::Error;
 pub use metrics::{Metrics, MetricsDef};

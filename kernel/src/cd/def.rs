@@ -1,0 +1,321 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Contact-dynamics parameters: [`CdDef`] (physics and time step), [`SolverDef`] (the
+//! Gauss–Seidel solver) and [`SettleDef`] (when a bed counts as settled), with their defaults,
+//! units and validation.
+//!
+//! Units. The bed is measured in nominal diameters (d = 1, `BedDef::radius` = 0.5). The
+//! physical parameters are SI, as in the paper (Sec. II.C: g = 100 m/s², Δt = 0.003 s,
+//! v_max = 0.3 m/s, α = v_max / (g Δt) = 1); `diameter_m` says how many metres one bed length
+//! unit is. The paper gives no disk size; 1 cm makes the largest displacement per step
+//! v_max Δt = 0.9 mm = 0.09 d, a tenth of a diameter. Internally every length is in d and every
+//! time in s (velocities in d/s): `g_b = gravity / diameter_m`, `v_b = v_max / diameter_m`.
+
+use crate::def::BedDef;
+use crate::error::Error;
+
+/// Length that sets the rolling bound |M| <= mu_r rho N of a disk–disk contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RollingRadius {
+    /// rho = r_i, the radius of the contact's candidate disk: the paper's eq. (3)
+    /// |M_ij| / (r_i N_ij) < mu_r, which makes theta_c = atan(mu_r) for a disk on one support
+    /// (note §6.5 (a)). The candidate is the mobile disk; between two mobile disks it is the one
+    /// with the larger index (the later-deposited one, i.e. the paper's falling disk i).
+    Candidate,
+    /// rho = r_i r_j / (r_i + r_j) (Luding 2008, LAMMPS/LIGGGHTS); halves the bound of equal
+    /// disks, so theta_c is no longer atan(mu_r).
+    Reduced,
+    /// rho = (r_i + r_j) / 2.
+    Mean,
+    /// rho = max(r_i, r_j) (Box2D v3).
+    Max,
+}
+
+/// Order in which a Gauss–Seidel sweep visits the contacts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SweepOrder {
+    /// Contact-list order, i.e. sorted by (higher disk index, lower index, image): roughly
+    /// bottom-up in a deposited bed.
+    Forward,
+    /// Forward on even sweeps, backward on odd ones (symmetric Gauss–Seidel).
+    Alternating,
+    /// A fresh permutation every sweep, drawn from the bed's SWEEP stream (rng id 4), so runs
+    /// stay deterministic (LMGC90 "scramble", Siconos "shuffle every loop").
+    Shuffled,
+}
+
+/// Options of the non-linear Gauss–Seidel solver (design note §4, §5, §10).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverDef {
+    /// Relative tolerance on the natural-map residual of the contact laws,
+    /// E = sqrt(sum_a e_a²) / S (see `docs/cd.md`; default 1e-4, in (0, 1)).
+    pub tolerance: f64,
+    /// Per-contact bound, as a multiple of `tolerance`: every contact must also satisfy
+    /// e_a <= max_factor · tolerance · g Δt (default 10, > 0; `f64::INFINITY` disables it).
+    /// This is the guard of design note §8.6 against a new contact staying under-resolved.
+    pub max_factor: f64,
+    /// Most sweeps per step (default 1000, >= 1). A step that stops here is counted as
+    /// unconverged; the step is still applied.
+    pub max_sweeps: u32,
+    /// Relaxation ω: P <- ω P_local + (1 - ω) P_old, then projected on the law's admissible
+    /// set (default 1, in (0, 2)).
+    pub relaxation: f64,
+    /// Sweep order (default [`SweepOrder::Forward`]).
+    pub order: SweepOrder,
+    /// The residual is evaluated every `check_interval` sweeps (default 1, >= 1); the last
+    /// allowed sweep is always checked.
+    pub check_interval: u32,
+}
+
+impl Default for SolverDef {
+    fn default() -> Self {
+        SolverDef {
+            tolerance: 1e-4,
+            max_factor: 10.0,
+            max_sweeps: 1000,
+            relaxation: 1.0,
+            order: SweepOrder::Forward,
+            check_interval: 1,
+        }
+    }
+}
+
+/// When a bed counts as settled, and how CD deposition releases disks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SettleDef {
+    /// Speed threshold as a fraction of v_max: the bed is quiet in a step when every mobile
+    /// disk has |v| and |ω| r below `speed · v_max` (default 1e-3, in (0, 1]).
+    pub speed: f64,
+    /// Consecutive quiet steps that make the bed settled (default 10, >= 1).
+    pub steps: u32,
+    /// Step cap per released disk in CD deposition (default 4000 = 12 s, >= 1); reaching it
+    /// releases the next disk anyway and counts a settle-cap hit.
+    pub max_steps: u32,
+    /// Step cap of a relaxation run (default 20000 = 60 s, >= 1).
+    pub relax_max_steps: u32,
+    /// Gap between a released disk and the highest point of the bed below it, in diameters
+    /// (default 0.01, finite, >= 0).
+    pub release_gap: f64,
+}
+
+impl Default for SettleDef {
+    fn default() -> Self {
+        SettleDef {
+            speed: 1e-3,
+            steps: 10,
+            max_steps: 4000,
+            relax_max_steps: 20000,
+            release_gap: 0.01,
+        }
+    }
+}
+
+/// Everything the contact-dynamics model needs besides the [`BedDef`] (which gives the
+/// geometry, the boundaries and the critical angle, mu_r = tan theta_c).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CdDef {
+    /// Metres per bed length unit (the nominal diameter; default 0.01 m, finite, > 0).
+    pub diameter_m: f64,
+    /// Gravity, m/s² (default 100, the paper's; finite, > 0).
+    pub gravity: f64,
+    /// Time step Δt, s (default 0.003, the paper's; finite, > 0).
+    pub dt: f64,
+    /// Velocity barrier v_max, m/s (default 0.3, the paper's): the translational speed of
+    /// every disk is capped at v_max at the start of each step. Finite, > 0.
+    pub v_max: f64,
+    /// θ of the Moreau–Jean scheme, X_{k+1} = X_k + Δt((1 - θ) V_k + θ V_{k+1})
+    /// (default 0.5, in [0.5, 1]).
+    pub theta: f64,
+    /// Areal density of the disks: m = density π r², I = m r² / 2 (default 1, finite, > 0;
+    /// only mass ratios matter, forces are reported in units of the mean disk weight).
+    pub density: f64,
+    /// Sliding friction coefficient mu_s = tan theta_s of disk–disk contacts (default
+    /// `f64::INFINITY`: no sliding, the paper's theta_s = 90°; >= 0).
+    pub mu_s: f64,
+    /// Rolling radius of the rolling bound (default [`RollingRadius::Candidate`], the paper's r_i).
+    pub rolling_radius: RollingRadius,
+    /// Margin added to the alert distance, in diameters (default 0.02, finite, >= 0).
+    pub alert_margin: f64,
+    /// Solver options.
+    pub solver: SolverDef,
+    /// Settling and release options.
+    pub settle: SettleDef,
+}
+
+impl Default for CdDef {
+    fn default() -> Self {
+        CdDef {
+            diameter_m: 0.01,
+            gravity: 100.0,
+            dt: 0.003,
+            v_max: 0.3,
+            theta: 0.5,
+            density: 1.0,
+            mu_s: f64::INFINITY,
+            rolling_radius: RollingRadius::Candidate,
+            alert_margin: 0.02,
+            solver: SolverDef::default(),
+            settle: SettleDef::default(),
+        }
+    }
+}
+
+fn finite(v: &[f64]) -> Result<(), Error> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::NonFinite)
+    }
+}
+
+fn check(ok: bool) -> Result<(), Error> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::InvalidArgument)
+    }
+}
+
+impl CdDef {
+    /// Checks every field, and that the alert distance stays below two of the largest
+    /// diameters of `bed` (beyond that the step is so coarse that detection would be the cost
+    /// of the run). `Ok` means a CD bed can be built from `bed` and this definition.
+    pub fn validate(&self, bed: &BedDef) -> Result<(), Error> {
+        bed.validate()?;
+        let s = &self.solver;
+        let t = &self.settle;
+        finite(&[
+            self.diameter_m,
+            self.gravity,
+            self.dt,
+            self.v_max,
+            self.theta,
+            self.density,
+            self.alert_margin,
+            s.tolerance,
+            s.relaxation,
+            t.speed,
+            t.release_gap,
+        ])?;
+        if self.mu_s.is_nan() || s.max_factor.is_nan() {
+            return Err(Error::NonFinite);
+        }
+        check(self.diameter_m > 0.0 && self.gravity > 0.0 && self.dt > 0.0)?;
+        check(self.v_max > 0.0 && self.density > 0.0 && self.alert_margin >= 0.0)?;
+        check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
+        check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
+        check(s.max_sweeps >= 1 && s.check_interval >= 1)?;
+        check(s.relaxation > 0.0 && s.relaxation < 2.0)?;
+        check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
+        check(t.max_steps >= 1 && t.relax_max_steps >= 1 && t.release_gap >= 0.0)?;
+        let u = Units::new(self, bed);
+        check(u.alert.is_finite() && u.alert < 4.0 * bed.max_radius())
+    }
+}
+
+/// Derived quantities in bed units (d, s), computed once from a validated definition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Units {
+    /// Gravity, d/s².
+    pub g: f64,
+    /// Velocity barrier, d/s.
+    pub vmax: f64,
+    /// Time step, s.
+    pub h: f64,
+    /// θ.
+    pub theta: f64,
+    /// Alert distance, d.
+    pub alert: f64,
+    /// mu_r = tan theta_c (`f64::INFINITY` at 90°).
+    pub mu_r: f64,
+    /// Mean deposited disk mass: density π (a² + ab + b²)/3 for radii uniform in [a, b].
+    pub mass_mean: f64,
+}
+
+impl Units {
+    pub(crate) fn new(cd: &CdDef, bed: &BedDef) -> Units {
+        let g = cd.gravity / cd.diameter_m;
+        let vmax = cd.v_max / cd.diameter_m;
+        let h = cd.dt;
+        let th = cd.theta;
+        // Design note §2: the largest relative displacement of two disks over one step, with
+        // the barrier on the start-of-step speed (|V_k| <= v_max) and |V_{k+1}| <= v_max + g h.
+        let alert = 2.0 * h * ((1.0 - th) * vmax + th * (vmax + g * h)) + cd.alert_margin;
+        let mu_r = if bed.theta_c_deg >= 90.0 {
+            f64::INFINITY
+        } else {
+            libm::tan(bed.theta_c_deg.to_radians())
+        };
+        let (a, b) = (bed.radius, bed.radius_max.max(bed.radius));
+        let mass_mean = cd.density * core::f64::consts::PI * (a * a + a * b + b * b) / 3.0;
+        Units {
+            g,
+            vmax,
+            h,
+            theta: th,
+            alert,
+            mu_r,
+            mass_mean,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_bad_values_do_not() {
+        let bed = BedDef::default();
+        assert_eq!(CdDef::default().validate(&bed), Ok(()));
+        let bad = |f: fn(&mut CdDef)| {
+            let mut d = CdDef::default();
+            f(&mut d);
+            d.validate(&bed)
+        };
+        assert_eq!(bad(|d| d.dt = f64::NAN), Err(Error::NonFinite));
+        assert_eq!(bad(|d| d.gravity = f64::INFINITY), Err(Error::NonFinite));
+        assert_eq!(bad(|d| d.v_max = -0.3), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.theta = 0.4), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.theta = 1.01), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.mu_s = f64::NAN), Err(Error::NonFinite));
+        assert_eq!(bad(|d| d.mu_s = -1.0), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.mu_s = 0.3), Ok(()));
+        assert_eq!(
+            bad(|d| d.solver.tolerance = 0.0),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(
+            bad(|d| d.solver.max_sweeps = 0),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(
+            bad(|d| d.solver.relaxation = 2.0),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(bad(|d| d.solver.max_factor = f64::INFINITY), Ok(()));
+        assert_eq!(bad(|d| d.settle.steps = 0), Err(Error::InvalidArgument));
+        assert_eq!(
+            bad(|d| d.settle.release_gap = -1.0),
+            Err(Error::InvalidArgument)
+        );
+        // A step so long that a disk crosses two diameters: refused.
+        assert_eq!(bad(|d| d.dt = 0.05), Err(Error::InvalidArgument));
+        // A bad bed definition is reported as such.
+        let b2 = BedDef {
+            theta_c_deg: 91.0,
+            ..bed
+        };
+        assert_eq!(CdDef::default().validate(&b2), Err(Error::ThetaOutOfRange));
+    }
+
+    #[test]
+    fn paper_units() {
+        let u = Units::new(&CdDef::default(), &BedDef::default());
+        // v_max Δt = 0.9 mm = 0.09 d; g Δt = v_max (α = 1).
+        assert!((u.vmax * u.h - 0.09).abs() < 1e-15);
+        assert!((u.g * u.h - u.vmax).abs() < 1e-12);
+        // θ = 1/2: alert = 2h(v + g h / 2) + margin = 0.27 d + 0.02 d.
+        assert!((u.alert - 0.29).abs() < 1e-12);
+        assert!((u.mu_r - 30f64.to_radians().tan()).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,701 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Contact-dynamics storage: the per-disk [`Body`] array, the per-contact [`CdContact`] list
+//! (the last step's contacts and impulses, the warm start of the next step) and [`Slot`]
+//! scratch, all caller-owned and sized by [`CdLayout`], plus the small [`CdState`] record.
+//!
+//! Positions stay in the bed's `Disk` array (centre, radius, in diameters, x wrapped into
+//! [0, width) on a periodic bed), so `metrics::measure` reads a CD bed through its `BedRef`
+//! unchanged. A CA-only bed holds none of this.
+//!
+//! Memory (64-bit target): 56 bytes per disk ([`Body`]) and 64 + 192 bytes per contact slot
+//! ([`CdContact`] + [`Slot`]). Masses and inertias are not stored: they are derived from the
+//! radius (m = density π r², I = m r²/2) once per contact per step, when the contact block is
+//! built, which costs two divisions per contact per step and saves 16 bytes per disk and a
+//! second random access per body in the sweep.
+
+use super::def::{CdDef, Units};
+use super::local::{Law, Prepared};
+use crate::error::Error;
+use crate::rng::{self, Stream};
+use crate::storage::{Bed, BedMut, BedRef, Layout};
+
+/// Motion state of one disk, in bed units (lengths in diameters, time in seconds).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct Body {
+    /// Velocity x component, d/s.
+    pub vx: f64,
+    /// Velocity y component, d/s.
+    pub vy: f64,
+    /// Angular velocity, rad/s (counter-clockwise positive).
+    pub w: f64,
+    /// Rotation angle, rad (integrated with the θ-scheme; starts at 0).
+    pub angle: f64,
+    /// Displacement x since the last reset (unwrapped across the periodic seam), d.
+    pub ux: f64,
+    /// Displacement y since the last reset, d.
+    pub uy: f64,
+    /// 1 if the disk never moves (the base row, or a disk added as fixed), else 0.
+    pub fixed: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+}
+
+impl Body {
+    /// A mobile disk at rest.
+    pub const ZERO: Body = Body {
+        vx: 0.0,
+        vy: 0.0,
+        w: 0.0,
+        angle: 0.0,
+        ux: 0.0,
+        uy: 0.0,
+        fixed: 0,
+        reserved: 0,
+    };
+    /// A fixed disk.
+    pub const FIXED: Body = Body {
+        fixed: 1,
+        ..Body::ZERO
+    };
+}
+
+/// Antagonist code of a contact with the left wall (x = 0).
+pub const WALL_LEFT: u32 = u32::MAX - 3;
+/// Antagonist code of a contact with the right wall (x = width).
+pub const WALL_RIGHT: u32 = u32::MAX - 2;
+/// Antagonist code of a contact with the floor (y = 0).
+pub const FLOOR: u32 = u32::MAX - 1;
+
+/// One contact of the last step: who, where, and the impulse the solver found.
+///
+/// Frame (design note §6.1): `n = (nx, ny)` points from the antagonist `j` to the candidate
+/// `i`, `t = (-ny, nx)`. The impulse on `i` over the step is `pn n + pt t` at the contact point
+/// plus the couple `m`; `j` receives the opposite. Divide by Δt for forces.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct CdContact {
+    /// Candidate disk (always mobile).
+    pub i: u32,
+    /// Antagonist: a disk index, or [`WALL_LEFT`], [`WALL_RIGHT`], [`FLOOR`].
+    pub j: u32,
+    /// Periodic image of `j`: 0 for the nearest image, ±1 for the second image to the right or
+    /// left (only in beds narrower than about two contact distances).
+    pub image: i32,
+    /// The local solution's case (`local::Case as u32`).
+    pub case: u32,
+    /// Normal x component (at the detection configuration of the step).
+    pub nx: f64,
+    /// Normal y component.
+    pub ny: f64,
+    /// Gap at the detection configuration, d (negative: overlap).
+    pub gap: f64,
+    /// Normal impulse, mass·d/s.
+    pub pn: f64,
+    /// Tangential impulse, mass·d/s.
+    pub pt: f64,
+    /// Impulsive couple on `i`, mass·d²/s.
+    pub m: f64,
+}
+
+impl CdContact {
+    /// The all-zero contact, to fill unused storage.
+    pub const ZERO: CdContact = CdContact {
+        i: 0,
+        j: 0,
+        image: 0,
+        case: 0,
+        nx: 0.0,
+        ny: 0.0,
+        gap: 0.0,
+        pn: 0.0,
+        pt: 0.0,
+        m: 0.0,
+    };
+
+    /// Sort key (higher disk index, lower index or wall code, image relative to the higher
+    /// disk): the contact list is sorted by it, so that warm starting is a linear merge.
+    #[inline]
+    pub(crate) fn key(&self) -> (u32, u32, i32) {
+        if self.j >= WALL_LEFT {
+            (self.i, self.j, 0)
+        } else if self.i > self.j {
+            (self.i, self.j, self.image)
+        } else {
+            (self.j, self.i, -self.image)
+        }
+    }
+}
+
+/// Per-contact scratch of one step (block, law, frame, impulse). Opaque; allocate
+/// `CdLayout::contacts` of them, filled with [`Slot::ZERO`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slot {
+    pub(crate) a: u32,
+    pub(crate) b: u32,
+    pub(crate) key_lo: u32,
+    pub(crate) key_s: i32,
+    pub(crate) b_mobile: u32,
+    pub(crate) case: u32,
+    pub(crate) perm: u32,
+    pub(crate) image: i32,
+    pub(crate) nx: f64,
+    pub(crate) ny: f64,
+    pub(crate) ra: f64,
+    pub(crate) rb: f64,
+    pub(crate) im_a: f64,
+    pub(crate) ii_a: f64,
+    pub(crate) im_b: f64,
+    pub(crate) ii_b: f64,
+    pub(crate) prep: Prepared,
+    pub(crate) law: Law,
+    pub(crate) qgap: f64,
+    pub(crate) gap: f64,
+    pub(crate) off: f64,
+    pub(crate) p: [f64; 3],
+}
+
+impl Slot {
+    /// Unused slot.
+    pub const ZERO: Slot = Slot {
+        a: 0,
+        b: 0,
+        key_lo: 0,
+        key_s: 0,
+        b_mobile: 0,
+        case: 0,
+        perm: 0,
+        image: 0,
+        nx: 0.0,
+        ny: 0.0,
+        ra: 0.0,
+        rb: 0.0,
+        im_a: 0.0,
+        ii_a: 0.0,
+        im_b: 0.0,
+        ii_b: 0.0,
+        prep: Prepared::ZERO,
+        law: Law {
+            k_roll: 0.0,
+            mu_s: 0.0,
+        },
+        qgap: 0.0,
+        gap: 0.0,
+        off: 0.0,
+        p: [0.0; 3],
+    };
+}
+
+/// Sizes of the CD arrays (on top of the bed's [`Layout`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CdLayout {
+    /// The bed's layout; `bed.capacity` is also the length of the [`Body`] array.
+    pub bed: Layout,
+    /// Contact capacity: length of the [`CdContact`] and [`Slot`] arrays.
+    pub contacts: usize,
+}
+
+impl CdLayout {
+    /// Layout for `bed_def` with `disk_capacity` disks (base included) and `contact_capacity`
+    /// contacts. A bed of N monodisperse disks has at most about 3 N contacts within the alert
+    /// distance (rarely above 2.5 N); 3 N + 64 is a safe capacity.
+    pub fn for_def(
+        bed_def: &crate::def::BedDef,
+        cd_def: &CdDef,
+        disk_capacity: usize,
+        contact_capacity: usize,
+    ) -> Result<CdLayout, Error> {
+        cd_def.validate(bed_def)?;
+        let bed = Layout::for_def(bed_def, disk_capacity)?;
+        if contact_capacity > u32::MAX as usize / 2 {
+            return Err(Error::InvalidArgument);
+        }
+        Ok(CdLayout {
+            bed,
+            contacts: contact_capacity,
+        })
+    }
+
+    /// Bytes of the CD arrays (bodies, contacts, slots), excluding the bed and the state.
+    pub const fn cd_bytes(&self) -> usize {
+        self.bed.capacity * core::mem::size_of::<Body>()
+            + self.contacts * (core::mem::size_of::<CdContact>() + core::mem::size_of::<Slot>())
+    }
+
+    /// Bytes of everything: bed arrays and state, CD arrays and state.
+    pub const fn total_bytes(&self) -> usize {
+        self.bed.total_bytes() + core::mem::size_of::<CdState>() + self.cd_bytes()
+    }
+}
+
+/// Cumulative counters of a CD bed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[repr(C)]
+pub struct CdCounters {
+    /// Time steps applied.
+    pub steps: u64,
+    /// Gauss–Seidel sweeps, over all steps.
+    pub sweeps: u64,
+    /// Steps whose solver stopped at `max_sweeps` before reaching the tolerance.
+    pub unconverged_steps: u64,
+    /// Released disks whose settling reached `SettleDef::max_steps`.
+    pub settle_cap_hits: u64,
+    /// Disks released by CD deposition.
+    pub released: u64,
+    /// Steps refused because the contact capacity was too small.
+    pub capacity_refusals: u64,
+}
+
+/// What one time step did. Returned by value by every step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
+pub struct StepStats {
+    /// Relative natural-map residual E at the last check (0 without closed contacts).
+    pub residual: f64,
+    /// Largest per-contact residual at the last check, in units of g Δt.
+    pub residual_max: f64,
+    /// Largest overlap at the end of the step over the contact list, in diameters (>= 0).
+    pub penetration_max: f64,
+    /// Kinetic energy (translation and rotation) at the end of the step, in units of m g d
+    /// (m the mean disk mass).
+    pub kinetic_energy: f64,
+    /// Largest of |v| and |ω| r over the mobile disks at the end of the step, m/s.
+    pub max_speed: f64,
+    /// Sweeps used.
+    pub sweeps: u32,
+    /// Contacts in the list (within the alert distance).
+    pub contacts: u32,
+    /// Contacts with P_n > 0.
+    pub active: u32,
+    /// Active contacts at the rolling threshold, |M| >= (1 - 1e-9) mu_r rho P_n.
+    pub rolling: u32,
+    /// 1 if the solver reached the tolerance, 0 if it stopped at `max_sweeps`.
+    pub converged: u32,
+    /// Reserved, 0.
+    pub reserved: u32,
+}
+
+/// Everything a CD bed is besides its arrays.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CdState {
+    pub(crate) def: CdDef,
+    pub(crate) u: Units,
+    pub(crate) disk_capacity: u32,
+    pub(crate) contact_capacity: u32,
+    /// Contacts in the persistent list.
+    pub(crate) n_contacts: u32,
+    /// Disks whose body record is initialised.
+    pub(crate) bodies_len: u32,
+    /// Contacts the last refused step needed (diagnostic, not part of the hash).
+    pub(crate) contacts_needed: u32,
+    /// Consecutive quiet steps so far.
+    pub(crate) quiet: u32,
+    pub(crate) sweep: Stream,
+    pub(crate) counters: CdCounters,
+    pub(crate) last: StepStats,
+}
+
+impl CdState {
+    /// A fresh state for `bed_def` and `cd_def` over storage of `layout`.
+    pub fn new(
+        bed_def: &crate::def::BedDef,
+        cd_def: &CdDef,
+        layout: &CdLayout,
+    ) -> Result<CdState, Error> {
+        cd_def.validate(bed_def)?;
+        Ok(CdState {
+            def: *cd_def,
+            u: Units::new(cd_def, bed_def),
+            disk_capacity: layout.bed.capacity as u32,
+            contact_capacity: layout.contacts as u32,
+            n_contacts: 0,
+            bodies_len: 0,
+            contacts_needed: 0,
+            quiet: 0,
+            sweep: Stream::new(bed_def.seed, rng::SWEEP),
+            counters: CdCounters::default(),
+            last: StepStats::default(),
+        })
+    }
+    /// The CD definition.
+    pub fn def(&self) -> &CdDef {
+        &self.def
+    }
+    /// Alert distance in diameters (design note §2; see `docs/cd.md`).
+    pub fn alert_distance(&self) -> f64 {
+        self.u.alert
+    }
+    /// mu_r = tan theta_c (`f64::INFINITY` at theta_c = 90°).
+    pub fn mu_r(&self) -> f64 {
+        self.u.mu_r
+    }
+    /// Mean disk mass (density units × d²), the mass unit of the force readers.
+    pub fn mass_mean(&self) -> f64 {
+        self.u.mass_mean
+    }
+    /// Gravity in d/s².
+    pub fn gravity_bed(&self) -> f64 {
+        self.u.g
+    }
+    /// Velocity barrier in d/s.
+    pub fn v_max_bed(&self) -> f64 {
+        self.u.vmax
+    }
+    /// Contacts in the last step's list.
+    pub fn contact_count(&self) -> usize {
+        self.n_contacts as usize
+    }
+    /// Contact capacity.
+    pub fn contact_capacity(&self) -> usize {
+        self.contact_capacity as usize
+    }
+    /// Contacts the last refused step would have needed (0 if none was refused).
+    pub fn contacts_needed(&self) -> usize {
+        self.contacts_needed as usize
+    }
+    /// Cumulative counters.
+    pub fn counters(&self) -> &CdCounters {
+        &self.counters
+    }
+    /// Statistics of the last step applied.
+    pub fn last_step(&self) -> &StepStats {
+        &self.last
+    }
+    /// Consecutive quiet steps (all speeds below the settle threshold) up to now.
+    pub fn quiet_steps(&self) -> u32 {
+        self.quiet
+    }
+    /// The sweep-order stream (drawn only with `SweepOrder::Shuffled`).
+    pub fn sweep_stream(&self) -> &Stream {
+        &self.sweep
+    }
+}
+
+/// Mutable view of a CD bed: a [`BedMut`] plus the CD arrays, all caller-owned.
+pub struct CdMut<'a> {
+    pub(crate) bed: BedMut<'a>,
+    pub(crate) st: &'a mut CdState,
+    pub(crate) bodies: &'a mut [Body],
+    pub(crate) contacts: &'a mut [CdContact],
+    pub(crate) slots: &'a mut [Slot],
+}
+
+/// Shared view of a CD bed.
+#[derive(Clone, Copy)]
+pub struct CdRef<'a> {
+    pub(crate) bed: BedRef<'a>,
+    pub(crate) st: &'a CdState,
+    pub(crate) bodies: &'a [Body],
+    pub(crate) contacts: &'a [CdContact],
+}
+
+fn check_cd_lengths(
+    bed_cap: usize,
+    st: &CdState,
+    bodies: usize,
+    contacts: usize,
+    slots: usize,
+) -> Result<(), Error> {
+    if st.disk_capacity as usize != bed_cap {
+        return Err(Error::InvalidArgument);
+    }
+    let c = st.contact_capacity as usize;
+    if bodies < bed_cap || contacts < c || slots < c {
+        return Err(Error::StorageTooSmall);
+    }
+    Ok(())
+}
+
+impl<'a> CdMut<'a> {
+    /// Makes a CD bed over an existing bed (for example a fresh base row, or a CA packing to
+    /// relax) and the CD arrays. Every disk already in the bed becomes a body at rest, fixed
+    /// for the base row and mobile otherwise. `state` is overwritten; on error nothing is
+    /// written.
+    pub fn init(
+        bed: BedMut<'a>,
+        state: &'a mut CdState,
+        bodies: &'a mut [Body],
+        contacts: &'a mut [CdContact],
+        slots: &'a mut [Slot],
+        def: &CdDef,
+        layout: &CdLayout,
+    ) -> Result<CdMut<'a>, Error> {
+        let bdef = *bed.st.def();
+        if layout.bed.capacity != bed.st.capacity() {
+            return Err(Error::InvalidArgument);
+        }
+        let st = CdState::new(&bdef, def, layout)?;
+        check_cd_lengths(
+            bed.st.capacity(),
+            &st,
+            bodies.len(),
+            contacts.len(),
+            slots.len(),
+        )?;
+        *state = st;
+        let mut cd = CdMut {
+            bed,
+            st: state,
+            bodies,
+            contacts,
+            slots,
+        };
+        cd.sync_bodies();
+        Ok(cd)
+    }
+
+    /// Re-attaches a state to the arrays it was made with (checks the lengths only).
+    pub fn attach(
+        bed: BedMut<'a>,
+        state: &'a mut CdState,
+        bodies: &'a mut [Body],
+        contacts: &'a mut [CdContact],
+        slots: &'a mut [Slot],
+    ) -> Result<CdMut<'a>, Error> {
+        check_cd_lengths(
+            bed.st.capacity(),
+            state,
+            bodies.len(),
+            contacts.len(),
+            slots.len(),
+        )?;
+        let mut cd = CdMut {
+            bed,
+            st: state,
+            bodies,
+            contacts,
+            slots,
+        };
+        cd.sync_bodies();
+        Ok(cd)
+    }
+
+    /// Gives every disk without a body record (disks added to the bed outside CD) one at rest.
+    pub(crate) fn sync_bodies(&mut self) {
+        let len = self.bed.st.len();
+        let nb = self.bed.st.base_count();
+        for k in self.st.bodies_len as usize..len {
+            self.bodies[k] = if k < nb { Body::FIXED } else { Body::ZERO };
+        }
+        self.st.bodies_len = len as u32;
+    }
+
+    /// Read-only view.
+    pub fn as_ref(&self) -> CdRef<'_> {
+        CdRef {
+            bed: self.bed.as_ref(),
+            st: self.st,
+            bodies: &self.bodies[..self.st.bodies_len as usize],
+            contacts: &self.contacts[..self.st.n_contacts as usize],
+        }
+    }
+
+    /// The bed (positions and radii; `metrics::measure` works on it).
+    pub fn bed(&self) -> BedRef<'_> {
+        self.bed.as_ref()
+    }
+
+    /// The CD state record.
+    pub fn state(&self) -> &CdState {
+        self.st
+    }
+
+    /// Adds a disk at rest at `(x, y)` with radius `r` (x in [0, width), r within the bed's
+    /// radius range, no NaN), fixed or mobile, and returns its index. Overlaps are not checked.
+    /// The contact list is kept: the new disk's contacts start cold at the next step.
+    pub fn add_disk(&mut self, x: f64, y: f64, r: f64, fixed: bool) -> Result<usize, Error> {
+        if !(x.is_finite() && y.is_finite() && r.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        let def = *self.bed.st.def();
+        if !(0.0..def.width).contains(&x) || r <= 0.0 || r > def.max_radius() {
+            return Err(Error::InvalidArgument);
+        }
+        self.sync_bodies();
+        let k = self.bed.st.len();
+        if k >= self.bed.st.capacity() {
+            return Err(Error::CapacityExceeded);
+        }
+        self.bed.disks[k] = crate::storage::Disk { x, y, r };
+        self.bodies[k] = if fixed { Body::FIXED } else { Body::ZERO };
+        self.bed.st.len += 1;
+        self.st.bodies_len += 1;
+        crate::grid::GridMut {
+            dims: self.bed.st.dims,
+            words: self.bed.grid,
+            next: self.bed.next,
+        }
+        .insert(self.bed.disks, k as u32);
+        self.st.quiet = 0;
+        Ok(k)
+    }
+
+    /// Sets the velocity (d/s) and angular velocity (rad/s) of mobile disk `k`.
+    pub fn set_velocity(&mut self, k: usize, vx: f64, vy: f64, w: f64) -> Result<(), Error> {
+        if !(vx.is_finite() && vy.is_finite() && w.is_finite()) {
+            return Err(Error::NonFinite);
+        }
+        self.sync_bodies();
+        if k >= self.st.bodies_len as usize || self.bodies[k].fixed != 0 {
+            return Err(Error::InvalidArgument);
+        }
+        let b = &mut self.bodies[k];
+        b.vx = vx;
+        b.vy = vy;
+        b.w = w;
+        self.st.quiet = 0;
+        Ok(())
+    }
+
+    /// Sets every mobile velocity to zero and every displacement accumulator to zero.
+    pub fn reset_motion(&mut self) {
+        self.sync_bodies();
+        for b in self.bodies[..self.st.bodies_len as usize].iter_mut() {
+            b.vx = 0.0;
+            b.vy = 0.0;
+            b.w = 0.0;
+            b.ux = 0.0;
+            b.uy = 0.0;
+        }
+        self.st.quiet = 0;
+    }
+}
+
+impl<'a> CdRef<'a> {
+    /// Wraps a state and its arrays (checks the lengths only).
+    pub fn new(
+        bed: BedRef<'a>,
+        state: &'a CdState,
+        bodies: &'a [Body],
+        contacts: &'a [CdContact],
+    ) -> Result<CdRef<'a>, Error> {
+        let cap = bed.state().capacity();
+        if state.disk_capacity as usize != cap {
+            return Err(Error::InvalidArgument);
+        }
+        if bodies.len() < cap || contacts.len() < state.contact_capacity as usize {
+            return Err(Error::StorageTooSmall);
+        }
+        Ok(CdRef {
+            bed,
+            st: state,
+            bodies: &bodies[..state.bodies_len as usize],
+            contacts: &contacts[..state.n_contacts as usize],
+        })
+    }
+    /// The bed.
+    pub fn bed(&self) -> BedRef<'a> {
+        self.bed
+    }
+    /// The CD state record.
+    pub fn state(&self) -> &'a CdState {
+        self.st
+    }
+    /// Body records of the disks (same indices as `bed().disks()`).
+    pub fn bodies(&self) -> &'a [Body] {
+        self.bodies
+    }
+    /// The last step's contacts, sorted by (higher index, lower index, image).
+    pub fn contacts(&self) -> &'a [CdContact] {
+        self.contacts
+    }
+
+    /// 64-bit FNV-1a hash of the whole CD bed: the bed's `state_hash`, every body record, every
+    /// contact (indices, frame, gap, impulses), the counters and the sweep-stream draws.
+    pub fn state_hash(&self) -> u64 {
+        let mut h = crate::storage::Fnv::new();
+        h.u64(self.bed.state_hash());
+        h.u64(self.bodies.len() as u64);
+        for b in self.bodies {
+            for v in [b.vx, b.vy, b.w, b.angle, b.ux, b.uy] {
+                h.u64(v.to_bits());
+            }
+            h.u64(b.fixed as u64);
+        }
+        h.u64(self.contacts.len() as u64);
+        for c in self.contacts {
+            h.u64(((c.i as u64) << 32) | c.j as u64);
+            h.u64(((c.image as u32 as u64) << 32) | c.case as u64);
+            for v in [c.nx, c.ny, c.gap, c.pn, c.pt, c.m] {
+                h.u64(v.to_bits());
+            }
+        }
+        let k = &self.st.counters;
+        for v in [
+            k.steps,
+            k.sweeps,
+            k.unconverged_steps,
+            k.settle_cap_hits,
+            k.released,
+            k.capacity_refusals,
+        ] {
+            h.u64(v);
+        }
+        h.u64(self.st.sweep.draws());
+        h.finish()
+    }
+}
+
+/// A CD bed that owns its storage: `N` disks, `G` grid words, `C` contacts in the type.
+/// Large (`~84 N + 4 G + 256 C` bytes): put it in a `static` or a `Box`.
+#[derive(Clone)]
+pub struct CdBed<const N: usize, const G: usize, const C: usize> {
+    bed: Bed<N, G>,
+    st: CdState,
+    bodies: [Body; N],
+    contacts: [CdContact; C],
+    slots: [Slot; C],
+}
+
+impl<const N: usize, const G: usize, const C: usize> CdBed<N, G, C> {
+    /// A new CD bed: base row placed, no deposited disk.
+    pub fn new(bed_def: &crate::def::BedDef, cd_def: &CdDef) -> Result<Self, Error> {
+        Self::from_bed(Bed::new(bed_def)?, cd_def)
+    }
+
+    /// A CD bed over an existing bed (e.g. a CA packing to relax), every disk at rest.
+    pub fn from_bed(bed: Bed<N, G>, cd_def: &CdDef) -> Result<Self, Error> {
+        const { assert!(C <= u32::MAX as usize / 2, "contact capacity too large") };
+        let bdef = *bed.state().def();
+        let layout = CdLayout {
+            bed: Bed::<N, G>::layout(&bdef)?,
+            contacts: C,
+        };
+        let st = CdState::new(&bdef, cd_def, &layout)?;
+        let mut cd = CdBed {
+            bed,
+            st,
+            bodies: [Body::ZERO; N],
+            contacts: [CdContact::ZERO; C],
+            slots: [Slot::ZERO; C],
+        };
+        cd.view_mut().sync_bodies();
+        Ok(cd)
+    }
+
+    /// Mutable view (steps, deposition, relaxation).
+    pub fn view_mut(&mut self) -> CdMut<'_> {
+        CdMut {
+            bed: self.bed.view_mut(),
+            st: &mut self.st,
+            bodies: &mut self.bodies,
+            contacts: &mut self.contacts,
+            slots: &mut self.slots,
+        }
+    }
+
+    /// Read-only view.
+    pub fn view(&self) -> CdRef<'_> {
+        CdRef {
+            bed: self.bed.view(),
+            st: &self.st,
+            bodies: &self.bodies[..self.st.bodies_len as usize],
+            contacts: &self.contacts[..self.st.n_contacts as usize],
+        }
+    }
+
+    /// The bed.
+    pub fn bed(&self) -> BedRef<'_> {
+        self.bed.view()
+    }
+}

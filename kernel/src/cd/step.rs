@@ -1,0 +1,617 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! One Moreau–Jean time step with non-linear Gauss–Seidel contact resolution
+//! (design note §10, in this order):
+//!
+//! 1. **Detection** (read-only, so a refused step leaves the bed untouched): for every disk
+//!    `i`, the grid (built on X_k) is queried in a box of half-side
+//!    `r_i + r_max + alert + 2 (1 - θ) h v_max` around X_k; each pair with `j < i` is measured
+//!    on the predicted configuration X_k + (1 - θ) h V_k (V_k capped by the barrier) and kept if
+//!    its gap is at most the alert distance. The list comes out sorted by
+//!    (i, j, image); each contact takes its impulse from the previous step's list by a linear
+//!    merge on that key (warm start; a new contact starts at 0).
+//! 2. **Commit and free velocities**: velocity barrier |V_k| <= v_max on the start-of-step
+//!    translational velocity (LMGC90 `partial_damping`, design note §8.5), positions moved to
+//!    the predicted configuration, V_free = V_k + h g.
+//! 3. **Warm start**: V = V_free + M⁻¹ Σ Hᵀ P_prev.
+//! 4. **Sweeps**: per contact, q = u - W P_old + (max(0, g)/h, 0, 0) (LMGC90 IQS gap term),
+//!    exact local solve (`local.rs`), V += M⁻¹ Hᵀ ΔP (matrix-free, LMGC90
+//!    "Exchange_Local_Global"). Every `check_interval` sweeps the natural-map residual of
+//!    each contact is evaluated at the iterate the contact sees before its update; the step
+//!    stops when E <= tol and max_a e_a <= max_factor tol g h.
+//! 5. **Positions**: X_{k+1} = X_pred + θ h V_{k+1} (and the same for the rotation angle and the
+//!    displacement accumulators), x wrapped into [0, width), grid rebuilt, contacts stored.
+
+use super::local::{Block, Case, Law, residual, solve_prepared};
+use super::state::{CdContact, CdMut, FLOOR, Slot, StepStats, WALL_LEFT, WALL_RIGHT};
+use crate::def::{Bottom, Lateral};
+use crate::error::Error;
+use crate::geometry::{wrap, wrap_pos};
+use crate::grid::{Aabb, GridMut, GridRef};
+use glam::DVec2;
+
+/// Velocity barrier (paper Sec. II.C): the translational velocity scaled down to speed `vmax`
+/// if it is faster, direction kept.
+#[inline]
+pub(crate) fn cap(vx: f64, vy: f64, vmax: f64) -> (f64, f64) {
+    let s2 = vx * vx + vy * vy;
+    if s2 > vmax * vmax {
+        let f = vmax / libm::sqrt(s2);
+        (vx * f, vy * f)
+    } else {
+        (vx, vy)
+    }
+}
+
+/// Sums a check sweep accumulates.
+#[derive(Clone, Copy, Default)]
+struct Check {
+    e2: f64,
+    e_max: f64,
+    dp2: f64,
+}
+
+/// Inverse mass and inertia of a uniform disk: m = density π r², I = m r²/2.
+#[inline]
+fn inv_mass(density: f64, r: f64) -> (f64, f64) {
+    let im = 1.0 / (density * core::f64::consts::PI * r * r);
+    (im, 2.0 * im / (r * r))
+}
+
+impl<'a> CdMut<'a> {
+    /// Advances the bed by one time step. On `Err(CapacityExceeded)` (more contacts within the
+    /// alert distance than the contact capacity; see `CdState::contacts_needed`) nothing is
+    /// changed.
+    pub fn step(&mut self) -> Result<StepStats, Error> {
+        self.sync_bodies();
+        let n = match self.detect() {
+            Ok(n) => n,
+            Err(needed) => {
+                self.st.contacts_needed = needed as u32;
+                self.st.counters.capacity_refusals += 1;
+                return Err(Error::CapacityExceeded);
+            }
+        };
+        self.predict();
+        let free2 = self.free_scale(n);
+        self.warm_start(n);
+        let (sweeps, converged, res, res_max) = self.solve(n, free2);
+        Ok(self.finish(n, sweeps, converged, res, res_max))
+    }
+
+    /// Builds the contact list in the slots; `Err(needed)` if it does not fit.
+    fn detect(&mut self) -> Result<usize, usize> {
+        let u = self.st.u;
+        let cd = self.st.def;
+        let bst = &*self.bed.st;
+        let def = bst.def;
+        let len = bst.len();
+        let nb = bst.base_count();
+        let disks = &self.bed.disks[..len];
+        let grid = GridRef {
+            dims: bst.dims,
+            words: self.bed.grid,
+            next: self.bed.next,
+        };
+        let bodies = &*self.bodies;
+        let prev = &self.contacts[..self.st.n_contacts as usize];
+        let slots = &mut *self.slots;
+        let cap_n = (self.st.contact_capacity as usize).min(slots.len());
+        let c = (1.0 - u.theta) * u.h;
+        let rmax = def.max_radius();
+        let disp = c * u.vmax;
+        let width = def.width;
+        let periodic = bst.dims.periodic;
+        let walls = def.lateral == Lateral::Walls;
+        let floor = def.bottom == Bottom::Floor;
+        let mut k = 0usize;
+        let mut cursor = 0usize;
+        let predicted = |idx: usize, x: f64, y: f64| -> DVec2 {
+            let b = &bodies[idx];
+            if b.fixed != 0 {
+                DVec2::new(x, y)
+            } else {
+                let (vx, vy) = cap(b.vx, b.vy, u.vmax);
+                DVec2::new(x + c * vx, y + c * vy)
+            }
+        };
+        for i in nb..len {
+            let seg0 = k;
+            let di = disks[i];
+            let fixed_i = bodies[i].fixed != 0;
+            let pi = predicted(i, di.x, di.y);
+            let xi = DVec2::new(di.x, di.y);
+            let reach = di.r + rmax + u.alert + 2.0 * disp;
+            grid.for_each_image(
+                disks,
+                xi,
+                Aabb::around(xi.x, xi.y, reach),
+                reach,
+                |cj, rj, j| {
+                    let j = j as usize;
+                    if j >= i {
+                        return;
+                    }
+                    let fixed_j = bodies[j].fixed != 0;
+                    if fixed_i && fixed_j {
+                        return;
+                    }
+                    let pj = predicted(j, cj.x, cj.y);
+                    let d = pi - pj;
+                    let dist = d.length();
+                    let gap = dist - di.r - rj;
+                    if gap > u.alert {
+                        return;
+                    }
+                    if k < cap_n {
+                        let dj = disks[j];
+                        let nearest = !periodic || cj.x == di.x + wrap(dj.x - di.x, width);
+                        let key_s = if nearest {
+                            0
+                        } else if cj.x > di.x {
+                            1
+                        } else {
+                            -1
+                        };
+                        let off = cj.x - dj.x;
+                        let n = if dist > 1e-12 * (di.r + rj) {
+                            d / dist
+                        } else {
+                            DVec2::Y
+                        };
+                        let s = &mut slots[k];
+                        s.key_lo = j as u32;
+                        s.key_s = key_s;
+                        s.gap = gap;
+                        if !fixed_i {
+                            // Candidate i (mobile), antagonist j; j's image sits at x_j + off.
+                            s.a = i as u32;
+                            s.b = j as u32;
+                            s.image = key_s;
+                            s.off = off;
+                            s.nx = n.x;
+                            s.ny = n.y;
+                            s.ra = di.r;
+                            s.rb = rj;
+                            s.b_mobile = !fixed_j as u32;
+                        } else {
+                            // i is fixed: j is the candidate, i's image sits at x_i - off.
+                            s.a = j as u32;
+                            s.b = i as u32;
+                            s.image = -key_s;
+                            s.off = -off;
+                            s.nx = -n.x;
+                            s.ny = -n.y;
+                            s.ra = rj;
+                            s.rb = di.r;
+                            s.b_mobile = 0;
+                        }
+                    }
+                    k += 1;
+                },
+            );
+            if !fixed_i {
+                let mut wall = |code: u32, gap: f64, n: DVec2| {
+                    if gap <= u.alert {
+                        if k < cap_n {
+                            let s = &mut slots[k];
+                            s.key_lo = code;
+                            s.key_s = 0;
+                            s.gap = gap;
+                            s.a = i as u32;
+                            s.b = code;
+                            s.image = 0;
+                            s.off = 0.0;
+                            s.nx = n.x;
+                            s.ny = n.y;
+                            s.ra = di.r;
+                            s.rb = 0.0;
+                            s.b_mobile = 0;
+                        }
+                        k += 1;
+                    }
+                };
+                if walls {
+                    wall(WALL_LEFT, pi.x - di.r, DVec2::X);
+                    wall(WALL_RIGHT, width - pi.x - di.r, DVec2::NEG_X);
+                }
+                if floor {
+                    wall(FLOOR, pi.y - di.r, DVec2::Y);
+                }
+            }
+            if k > cap_n {
+                continue;
+            }
+            // Sort the segment by (j, image) (insertion sort: a handful of entries).
+            let seg = &mut slots[seg0..k];
+            for x in 1..seg.len() {
+                let mut y = x;
+                while y > 0 && (seg[y - 1].key_lo, seg[y - 1].key_s) > (seg[y].key_lo, seg[y].key_s)
+                {
+                    seg.swap(y - 1, y);
+                    y -= 1;
+                }
+            }
+            // Warm start by a linear merge with the previous list, then the blocks.
+            for s in seg.iter_mut() {
+                let key = (i as u32, s.key_lo, s.key_s);
+                while cursor < prev.len() && prev[cursor].key() < key {
+                    cursor += 1;
+                }
+                s.p = match prev.get(cursor) {
+                    Some(pc) if pc.key() == key && pc.i == s.a => [pc.pn, pc.pt, pc.m],
+                    _ => [0.0; 3],
+                };
+                let (im_a, ii_a) = inv_mass(cd.density, s.ra);
+                let (im_b, ii_b) = if s.b_mobile != 0 {
+                    inv_mass(cd.density, s.rb)
+                } else {
+                    (0.0, 0.0)
+                };
+                s.im_a = im_a;
+                s.ii_a = ii_a;
+                s.im_b = im_b;
+                s.ii_b = ii_b;
+                s.prep = Block::for_pair(im_a, ii_a, s.ra, im_b, ii_b, s.rb).prepare();
+                s.law = match s.b {
+                    WALL_LEFT | WALL_RIGHT => Law {
+                        k_roll: 0.0,
+                        mu_s: 0.0,
+                    },
+                    FLOOR => Law {
+                        k_roll: f64::INFINITY,
+                        mu_s: f64::INFINITY,
+                    },
+                    _ => {
+                        use super::def::RollingRadius::*;
+                        let rho = match cd.rolling_radius {
+                            Candidate => s.ra,
+                            Reduced => s.ra * s.rb / (s.ra + s.rb),
+                            Mean => 0.5 * (s.ra + s.rb),
+                            Max => s.ra.max(s.rb),
+                        };
+                        Law {
+                            k_roll: u.mu_r * rho,
+                            mu_s: cd.mu_s,
+                        }
+                    }
+                };
+                // LMGC90 IQS: an open contact may close within the step, not beyond.
+                s.qgap = s.gap.max(0.0) / u.h;
+            }
+        }
+        if k > cap_n { Err(k) } else { Ok(k) }
+    }
+
+    /// Velocity barrier on V_k, positions to the predicted configuration, free velocities.
+    fn predict(&mut self) {
+        let u = self.st.u;
+        let c = (1.0 - u.theta) * u.h;
+        let len = self.bed.st.len();
+        let nb = self.bed.st.base_count();
+        for k in nb..len {
+            let b = &mut self.bodies[k];
+            if b.fixed != 0 {
+                continue;
+            }
+            let (vx, vy) = cap(b.vx, b.vy, u.vmax);
+            let d = &mut self.bed.disks[k];
+            d.x += c * vx;
+            d.y += c * vy;
+            b.ux += c * vx;
+            b.uy += c * vy;
+            b.angle += c * b.w;
+            b.vx = vx;
+            b.vy = vy - u.g * u.h;
+        }
+    }
+
+    /// Local velocity of slot `s` from the current body velocities.
+    #[inline(always)]
+    fn local_u(bodies: &[super::state::Body], s: &Slot) -> [f64; 3] {
+        let ba = &bodies[s.a as usize];
+        let (mut dvx, mut dvy, wa) = (ba.vx, ba.vy, ba.w);
+        let mut wb = 0.0;
+        if s.b_mobile != 0 {
+            let bb = &bodies[s.b as usize];
+            dvx -= bb.vx;
+            dvy -= bb.vy;
+            wb = bb.w;
+        }
+        let (nx, ny) = (s.nx, s.ny);
+        [
+            nx * dvx + ny * dvy,
+            -ny * dvx + nx * dvy - s.ra * wa - s.rb * wb,
+            wa - wb,
+        ]
+    }
+
+    /// Applies the impulse increment `d` of slot `s` to the bodies (design note §6.1).
+    #[inline(always)]
+    fn apply(bodies: &mut [super::state::Body], s: &Slot, d: [f64; 3]) {
+        let (nx, ny) = (s.nx, s.ny);
+        let fx = d[0] * nx - d[1] * ny;
+        let fy = d[0] * ny + d[1] * nx;
+        let ba = &mut bodies[s.a as usize];
+        ba.vx += s.im_a * fx;
+        ba.vy += s.im_a * fy;
+        ba.w += s.ii_a * (d[2] - s.ra * d[1]);
+        if s.b_mobile != 0 {
+            let bb = &mut bodies[s.b as usize];
+            bb.vx -= s.im_b * fx;
+            bb.vy -= s.im_b * fy;
+            bb.w -= s.ii_b * (s.rb * d[1] + d[2]);
+        }
+    }
+
+    /// Sum over the contacts of the squared approach velocity of the free motion,
+    /// min(0, u_n + max(0, g)/h)² (the free-velocity part of the residual scale).
+    fn free_scale(&self, n: usize) -> f64 {
+        let mut s2 = 0.0;
+        for s in &self.slots[..n] {
+            let un = Self::local_u(self.bodies, s)[0] + s.qgap;
+            if un < 0.0 {
+                s2 += un * un;
+            }
+        }
+        s2
+    }
+
+    fn warm_start(&mut self, n: usize) {
+        for s in self.slots[..n].iter() {
+            if s.p != [0.0; 3] {
+                Self::apply(self.bodies, s, s.p);
+            }
+        }
+    }
+
+    /// One Gauss–Seidel sweep over the contacts in the order given by `order`.
+    #[inline(always)]
+    fn sweep<const CHECK: bool>(
+        slots: &mut [Slot],
+        bodies: &mut [super::state::Body],
+        omega: f64,
+        order: u8,
+    ) -> Check {
+        let n = slots.len();
+        let mut acc = Check::default();
+        for idx in 0..n {
+            let k = match order {
+                0 => idx,
+                1 => n - 1 - idx,
+                _ => slots[idx].perm as usize,
+            };
+            let s = &slots[k];
+            let u = Self::local_u(bodies, s);
+            let blk: Block = *s.prep.block();
+            let wp = blk.apply(s.p);
+            let q = [u[0] - wp[0] + s.qgap, u[1] - wp[1], u[2] - wp[2]];
+            if CHECK {
+                let e = residual(&blk, &s.law, q, s.p);
+                acc.e2 += e * e;
+                if e > acc.e_max {
+                    acc.e_max = e;
+                }
+            }
+            let (mut p, case) = solve_prepared(&s.prep, &s.law, q);
+            if omega != 1.0 {
+                p = relax(p, s.p, omega, &s.law);
+            }
+            let d = [p[0] - s.p[0], p[1] - s.p[1], p[2] - s.p[2]];
+            if d != [0.0; 3] {
+                Self::apply(bodies, s, d);
+            }
+            let s = &mut slots[k];
+            s.p = p;
+            s.case = case as u32;
+            if CHECK {
+                let x = [blk.wnn * p[0], blk.wtt * p[1], blk.wrr * p[2]];
+                acc.dp2 += x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+            }
+        }
+        acc
+    }
+
+    /// Sweeps until the tolerance or `max_sweeps`; returns (sweeps, converged, E, e_max / g h).
+    fn solve(&mut self, n: usize, free2: f64) -> (u32, bool, f64, f64) {
+        if n == 0 {
+            return (0, true, 0.0, 0.0);
+        }
+        let sd = self.st.def.solver;
+        let gh = self.st.u.g * self.st.u.h;
+        let slots = &mut self.slots[..n];
+        let bodies = &mut *self.bodies;
+        if sd.order == super::def::SweepOrder::Shuffled {
+            for (k, s) in slots.iter_mut().enumerate() {
+                s.perm = k as u32;
+            }
+        }
+        let (mut res, mut res_max) = (f64::INFINITY, f64::INFINITY);
+        let mut sweeps = 0u32;
+        loop {
+            let check = (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
+            let order = match sd.order {
+                super::def::SweepOrder::Forward => 0,
+                super::def::SweepOrder::Alternating => (sweeps & 1) as u8,
+                super::def::SweepOrder::Shuffled => {
+                    // Fisher–Yates with Lemire's multiply-shift (bias < n / 2^32).
+                    for x in (1..n).rev() {
+                        let r = self.st.sweep.next_u32() as u64;
+                        let y = ((r * (x as u64 + 1)) >> 32) as usize;
+                        let t = slots[x].perm;
+                        slots[x].perm = slots[y].perm;
+                        slots[y].perm = t;
+                    }
+                    2
+                }
+            };
+            let acc = if check {
+                Self::sweep::<true>(slots, bodies, sd.relaxation, order)
+            } else {
+                Self::sweep::<false>(slots, bodies, sd.relaxation, order)
+            };
+            sweeps += 1;
+            if check {
+                let scale2 = acc.dp2.max(free2);
+                res = if acc.e2 == 0.0 {
+                    0.0
+                } else {
+                    libm::sqrt(acc.e2 / scale2.max(f64::MIN_POSITIVE))
+                };
+                res_max = acc.e_max / gh;
+                if res <= sd.tolerance && res_max <= sd.max_factor * sd.tolerance {
+                    return (sweeps, true, res, res_max);
+                }
+            }
+            if sweeps >= sd.max_sweeps {
+                return (sweeps, false, res, res_max);
+            }
+        }
+    }
+
+    /// Positions, angles, grid, stored contacts and statistics.
+    fn finish(
+        &mut self,
+        n: usize,
+        sweeps: u32,
+        converged: bool,
+        res: f64,
+        res_max: f64,
+    ) -> StepStats {
+        let u = self.st.u;
+        let c = u.theta * u.h;
+        let len = self.bed.st.len();
+        let nb = self.bed.st.base_count();
+        let width = self.bed.st.def.width;
+        let periodic = self.bed.st.dims.periodic;
+        let mut ke = 0.0;
+        let mut vmax2 = 0.0f64;
+        for k in nb..len {
+            let b = &mut self.bodies[k];
+            if b.fixed != 0 {
+                continue;
+            }
+            let d = &mut self.bed.disks[k];
+            d.x += c * b.vx;
+            d.y += c * b.vy;
+            b.ux += c * b.vx;
+            b.uy += c * b.vy;
+            b.angle += c * b.w;
+            let (im, ii) = inv_mass(self.st.def.density, d.r);
+            let v2 = b.vx * b.vx + b.vy * b.vy;
+            let wr2 = b.w * b.w * d.r * d.r;
+            ke += 0.5 * (v2 / im + b.w * b.w / ii);
+            vmax2 = vmax2.max(v2).max(wr2);
+        }
+        // Overlaps at the end of the step, before wrapping (the image offsets are still valid).
+        let disks = &*self.bed.disks;
+        let mut pen = 0.0f64;
+        let (mut active, mut rolling) = (0u32, 0u32);
+        for (s, out) in self.slots[..n].iter().zip(self.contacts.iter_mut()) {
+            let da = disks[s.a as usize];
+            let gap = match s.b {
+                WALL_LEFT => da.x - da.r,
+                WALL_RIGHT => width - da.x - da.r,
+                FLOOR => da.y - da.r,
+                b => {
+                    let db = disks[b as usize];
+                    let dx = da.x - (db.x + s.off);
+                    let dy = da.y - db.y;
+                    libm::sqrt(dx * dx + dy * dy) - da.r - db.r
+                }
+            };
+            pen = pen.max(-gap);
+            let [pn, pt, m] = s.p;
+            if pn > 0.0 {
+                active += 1;
+                let bound = s.law.k_roll * pn;
+                if bound.is_finite() && m.abs() >= (1.0 - 1e-9) * bound {
+                    rolling += 1;
+                }
+            }
+            *out = CdContact {
+                i: s.a,
+                j: s.b,
+                image: s.image,
+                case: s.case,
+                nx: s.nx,
+                ny: s.ny,
+                gap: s.gap,
+                pn,
+                pt,
+                m,
+            };
+        }
+        if periodic {
+            for d in self.bed.disks[nb..len].iter_mut() {
+                d.x = wrap_pos(d.x, width);
+            }
+        } else {
+            // Walls: a disk pushed past a wall by round-off stays in the grid's column range.
+            for d in self.bed.disks[nb..len].iter_mut() {
+                d.x = d.x.clamp(0.0, width);
+            }
+        }
+        GridMut {
+            dims: self.bed.st.dims,
+            words: self.bed.grid,
+            next: self.bed.next,
+        }
+        .rebuild(self.bed.disks, len);
+        self.st.n_contacts = n as u32;
+        let mg = u.mass_mean * u.g;
+        let max_speed = libm::sqrt(vmax2) * self.st.def.diameter_m;
+        let stats = StepStats {
+            residual: res,
+            residual_max: res_max,
+            penetration_max: pen,
+            kinetic_energy: ke / mg,
+            max_speed,
+            sweeps,
+            contacts: n as u32,
+            active,
+            rolling,
+            converged: converged as u32,
+            reserved: 0,
+        };
+        let k = &mut self.st.counters;
+        k.steps += 1;
+        k.sweeps += sweeps as u64;
+        if !converged {
+            k.unconverged_steps += 1;
+        }
+        if max_speed < self.st.def.settle.speed * self.st.def.v_max {
+            self.st.quiet = self.st.quiet.saturating_add(1);
+        } else {
+            self.st.quiet = 0;
+        }
+        self.st.last = stats;
+        stats
+    }
+}
+
+/// Relaxed impulse ω P + (1 - ω) P_old projected on the admissible set of the law
+/// (P_n >= 0, |M| <= k P_n, |P_t| <= mu_s P_n); a convex combination (ω <= 1) is already
+/// admissible (design note §6.4).
+#[inline]
+fn relax(p: [f64; 3], old: [f64; 3], omega: f64, law: &Law) -> [f64; 3] {
+    let mut r = [
+        omega * p[0] + (1.0 - omega) * old[0],
+        omega * p[1] + (1.0 - omega) * old[1],
+        omega * p[2] + (1.0 - omega) * old[2],
+    ];
+    if r[0] <= 0.0 {
+        return [0.0; 3];
+    }
+    let bm = law.k_roll * r[0];
+    r[2] = r[2].clamp(-bm, bm);
+    if law.mu_s != f64::INFINITY {
+        let a = law.mu_s * r[0];
+        r[1] = r[1].clamp(-a, a);
+    }
+    r
+}
+
+/// `Case` from its stored code (for readers).
+pub(crate) fn case_of(code: u32) -> Case {
+    Case::ALL.get(code as usize).copied().unwrap_or(Case::Open)
+}
