@@ -6,6 +6,7 @@ use granbed::cd::{Body, CdContact, Slot};
 use granbed::{BedDef, BedMut, BedRef, BedState, CdDef, CdLayout, CdMut, CdRef, CdState, Disk};
 
 /// A CD bed whose storage lives in `Vec`s (tests and drivers only; the kernel never allocates).
+#[derive(Clone)]
 pub struct HeapCd {
     pub st: BedState,
     pub disks: Vec<Disk>,

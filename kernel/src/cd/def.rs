@@ -64,6 +64,11 @@ pub struct SolverDef {
     /// The residual is evaluated every `check_interval` sweeps (default 1, >= 1); the last
     /// allowed sweep is always checked.
     pub check_interval: u32,
+    /// Stall guard: a step stops unconverged (and is counted as stalled) when the normalised
+    /// residual max(E / tol, e_max / (max_factor tol)) has not fallen by 10 % within this many
+    /// sweeps (default 100; 0 disables). Non-linear Gauss–Seidel can cycle on contacts at the
+    /// rolling threshold and on rough (mu_s = ∞) side contacts; sweeping on does not help.
+    pub stall_sweeps: u32,
 }
 
 impl Default for SolverDef {
@@ -75,6 +80,7 @@ impl Default for SolverDef {
             relaxation: 1.0,
             order: SweepOrder::Forward,
             check_interval: 1,
+            stall_sweeps: 100,
         }
     }
 }
@@ -100,7 +106,7 @@ pub struct SettleDef {
 impl Default for SettleDef {
     fn default() -> Self {
         SettleDef {
-            speed: 1e-3,
+            speed: 1e-2,
             steps: 10,
             max_steps: 4000,
             relax_max_steps: 20000,
@@ -135,6 +141,13 @@ pub struct CdDef {
     pub rolling_radius: RollingRadius,
     /// Margin added to the alert distance, in diameters (default 0.02, finite, >= 0).
     pub alert_margin: f64,
+    /// Largest speed at which an overlap is pushed out, as a fraction of v_max (default 0.1,
+    /// finite, >= 0). The gap term of q_n is max(0, g)/Δt for an open contact (LMGC90 IQS: it
+    /// may close within the step, not beyond) and max(g/Δt, -push_out v_max) for an overlap
+    /// (LMGC90 GAP_SGR, clamped like Chrono's penetration recovery). 0 gives pure IQS, under
+    /// which the velocity errors a finite tolerance leaves accumulate as overlap (see
+    /// `docs/cd.md`).
+    pub push_out: f64,
     /// Solver options.
     pub solver: SolverDef,
     /// Settling and release options.
@@ -153,6 +166,7 @@ impl Default for CdDef {
             mu_s: f64::INFINITY,
             rolling_radius: RollingRadius::Candidate,
             alert_margin: 0.02,
+            push_out: 0.1,
             solver: SolverDef::default(),
             settle: SettleDef::default(),
         }
@@ -191,6 +205,7 @@ impl CdDef {
             self.theta,
             self.density,
             self.alert_margin,
+            self.push_out,
             s.tolerance,
             s.relaxation,
             t.speed,
@@ -201,6 +216,7 @@ impl CdDef {
         }
         check(self.diameter_m > 0.0 && self.gravity > 0.0 && self.dt > 0.0)?;
         check(self.v_max > 0.0 && self.density > 0.0 && self.alert_margin >= 0.0)?;
+        check(self.push_out >= 0.0)?;
         check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
         check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
         check(s.max_sweeps >= 1 && s.check_interval >= 1)?;
@@ -229,6 +245,8 @@ pub(crate) struct Units {
     pub mu_r: f64,
     /// Mean deposited disk mass: density π (a² + ab + b²)/3 for radii uniform in [a, b].
     pub mass_mean: f64,
+    /// Largest push-out speed of an overlap, d/s.
+    pub push: f64,
 }
 
 impl Units {
@@ -255,6 +273,7 @@ impl Units {
             alert,
             mu_r,
             mass_mean,
+            push: cd.push_out * vmax,
         }
     }
 }

@@ -6,8 +6,9 @@
 //! torques are in units of m g d. The frame is the one the solver used (the predicted
 //! configuration of that step): `n` from the antagonist to the candidate, `t = (-n_y, n_x)`.
 
+use super::local::{Block, residual};
 use super::state::{CdRef, FLOOR, WALL_LEFT, WALL_RIGHT};
-use super::step::case_of;
+use super::step::{case_of, inv_mass, law_for, qgap_for};
 
 /// One contact force of the last step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -149,5 +150,49 @@ impl<'a> CdRef<'a> {
             }
         }
         disks.len()
+    }
+
+    /// Natural-map residual of every contact of the last step at the final velocities, in
+    /// units of g Δt (the per-contact quantity behind `StepStats::residual_max`, here at the
+    /// end of the solve). Writes the first `min(n, out.len())`; returns the number of contacts.
+    pub fn residuals_into(&self, out: &mut [f64]) -> usize {
+        let disks = self.bed.disks();
+        let u = &self.st.u;
+        let cd = &self.st.def;
+        let gh = u.g * u.h;
+        for (o, c) in out.iter_mut().zip(self.contacts) {
+            let ra = disks[c.i as usize].r;
+            let b_mobile = c.j < WALL_LEFT && self.bodies[c.j as usize].fixed == 0;
+            let rb = if c.j < WALL_LEFT {
+                disks[c.j as usize].r
+            } else {
+                0.0
+            };
+            let (im_a, ii_a) = inv_mass(cd.density, ra);
+            let (im_b, ii_b) = if b_mobile {
+                inv_mass(cd.density, rb)
+            } else {
+                (0.0, 0.0)
+            };
+            let blk = Block::for_pair(im_a, ii_a, ra, im_b, ii_b, rb);
+            let law = law_for(cd, u, c.j, ra, rb);
+            let ba = &self.bodies[c.i as usize];
+            let (mut dvx, mut dvy, mut wb) = (ba.vx, ba.vy, 0.0);
+            if b_mobile {
+                let bb = &self.bodies[c.j as usize];
+                dvx -= bb.vx;
+                dvy -= bb.vy;
+                wb = bb.w;
+            }
+            let (nx, ny) = (c.nx, c.ny);
+            let un = nx * dvx + ny * dvy + qgap_for(u, c.gap);
+            let ut = -ny * dvx + nx * dvy - ra * ba.w - rb * wb;
+            let ur = ba.w - wb;
+            let p = [c.pn, c.pt, c.m];
+            let wp = blk.apply(p);
+            let q = [un - wp[0], ut - wp[1], ur - wp[2]];
+            *o = residual(&blk, &law, q, p) / gh;
+        }
+        self.contacts.len()
     }
 }

@@ -236,8 +236,13 @@ pub struct CdCounters {
     pub steps: u64,
     /// Gauss–Seidel sweeps, over all steps.
     pub sweeps: u64,
-    /// Steps whose solver stopped at `max_sweeps` before reaching the tolerance.
+    /// Steps whose solver stopped before reaching the tolerance (at `max_sweeps` or on a
+    /// stall).
     pub unconverged_steps: u64,
+    /// The part of `unconverged_steps` stopped on a stall.
+    pub stalled_steps: u64,
+    /// End-of-step speeds scaled down to v_max + g Δt (see `StepStats::clamped`).
+    pub speed_clamps: u64,
     /// Released disks whose settling reached `SettleDef::max_steps`.
     pub settle_cap_hits: u64,
     /// Disks released by CD deposition.
@@ -269,8 +274,14 @@ pub struct StepStats {
     pub active: u32,
     /// Active contacts at the rolling threshold, |M| >= (1 - 1e-9) mu_r rho P_n.
     pub rolling: u32,
-    /// 1 if the solver reached the tolerance, 0 if it stopped at `max_sweeps`.
+    /// 1 if the solver reached the tolerance, 0 if it stopped unconverged (at `max_sweeps` or
+    /// on a stall).
     pub converged: u32,
+    /// 1 if the solver stopped because the residual stalled (`SolverDef::stall_sweeps`).
+    pub stalled: u32,
+    /// Disks whose end-of-step speed exceeded v_max + g Δt and was scaled down to it (only
+    /// after an unconverged solve; see `docs/cd.md`).
+    pub clamped: u32,
     /// Reserved, 0.
     pub reserved: u32,
 }
@@ -279,6 +290,7 @@ pub struct StepStats {
 #[derive(Clone, Debug, PartialEq)]
 pub struct CdState {
     pub(crate) def: CdDef,
+    pub(crate) bed_def: crate::def::BedDef,
     pub(crate) u: Units,
     pub(crate) disk_capacity: u32,
     pub(crate) contact_capacity: u32,
@@ -305,6 +317,7 @@ impl CdState {
         cd_def.validate(bed_def)?;
         Ok(CdState {
             def: *cd_def,
+            bed_def: *bed_def,
             u: Units::new(cd_def, bed_def),
             disk_capacity: layout.bed.capacity as u32,
             contact_capacity: layout.contacts as u32,
@@ -352,6 +365,32 @@ impl CdState {
     /// Contacts the last refused step would have needed (0 if none was refused).
     pub fn contacts_needed(&self) -> usize {
         self.contacts_needed as usize
+    }
+    /// Replaces the solver options (validated; on error nothing changes). The bed, its
+    /// contacts and warm start are kept, so a work-precision study can vary the tolerance
+    /// on one bed.
+    pub fn set_solver(&mut self, solver: super::def::SolverDef) -> Result<(), Error> {
+        let mut d = self.def;
+        d.solver = solver;
+        d.validate(&self.bed_def)?;
+        self.def = d;
+        Ok(())
+    }
+    /// Replaces the whole CD definition (validated against the bed's definition; on error
+    /// nothing changes). Bodies, contacts and counters are kept.
+    pub fn set_def(&mut self, def: &CdDef) -> Result<(), Error> {
+        def.validate(&self.bed_def)?;
+        self.def = *def;
+        self.u = Units::new(def, &self.bed_def);
+        Ok(())
+    }
+    /// Replaces the settling options (validated; on error nothing changes).
+    pub fn set_settle(&mut self, settle: super::def::SettleDef) -> Result<(), Error> {
+        let mut d = self.def;
+        d.settle = settle;
+        d.validate(&self.bed_def)?;
+        self.def = d;
+        Ok(())
     }
     /// Cumulative counters.
     pub fn counters(&self) -> &CdCounters {
@@ -625,6 +664,8 @@ impl<'a> CdRef<'a> {
             k.steps,
             k.sweeps,
             k.unconverged_steps,
+            k.stalled_steps,
+            k.speed_clamps,
             k.settle_cap_hits,
             k.released,
             k.capacity_refusals,

@@ -42,6 +42,14 @@ pub(crate) fn cap(vx: f64, vy: f64, vmax: f64) -> (f64, f64) {
     }
 }
 
+/// How a solve ended.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Solved {
+    Converged,
+    MaxSweeps,
+    Stalled,
+}
+
 /// Sums a check sweep accumulates.
 #[derive(Clone, Copy, Default)]
 struct Check {
@@ -50,9 +58,56 @@ struct Check {
     dp2: f64,
 }
 
+/// Contact law of a contact with antagonist `b`: walls are frictionless (a wall is never a
+/// support, as in the CA model), the floor stops a disk (no rolling, no sliding, as in the
+/// CA model), disk–disk contacts have |M| <= mu_r rho P_n (paper eq. 3) and mu_s.
+#[inline]
+pub(crate) fn law_for(
+    cd: &super::def::CdDef,
+    u: &super::def::Units,
+    b: u32,
+    ra: f64,
+    rb: f64,
+) -> Law {
+    match b {
+        WALL_LEFT | WALL_RIGHT => Law {
+            k_roll: 0.0,
+            mu_s: 0.0,
+        },
+        FLOOR => Law {
+            k_roll: f64::INFINITY,
+            mu_s: f64::INFINITY,
+        },
+        _ => {
+            use super::def::RollingRadius::*;
+            let rho = match cd.rolling_radius {
+                Candidate => ra,
+                Reduced => ra * rb / (ra + rb),
+                Mean => 0.5 * (ra + rb),
+                Max => ra.max(rb),
+            };
+            Law {
+                k_roll: u.mu_r * rho,
+                mu_s: cd.mu_s,
+            }
+        }
+    }
+}
+
+/// Gap term of q_n: an open contact may close within the step, not beyond (LMGC90 IQS); an
+/// overlap is pushed out within the step, at most at the push-out speed.
+#[inline]
+pub(crate) fn qgap_for(u: &super::def::Units, gap: f64) -> f64 {
+    if gap >= 0.0 {
+        gap / u.h
+    } else {
+        (gap / u.h).max(-u.push)
+    }
+}
+
 /// Inverse mass and inertia of a uniform disk: m = density π r², I = m r²/2.
 #[inline]
-fn inv_mass(density: f64, r: f64) -> (f64, f64) {
+pub(crate) fn inv_mass(density: f64, r: f64) -> (f64, f64) {
     let im = 1.0 / (density * core::f64::consts::PI * r * r);
     (im, 2.0 * im / (r * r))
 }
@@ -74,8 +129,8 @@ impl<'a> CdMut<'a> {
         self.predict();
         let free2 = self.free_scale(n);
         self.warm_start(n);
-        let (sweeps, converged, res, res_max) = self.solve(n, free2);
-        Ok(self.finish(n, sweeps, converged, res, res_max))
+        let (sweeps, outcome, res, res_max) = self.solve(n, free2);
+        Ok(self.finish(n, sweeps, outcome, res, res_max))
     }
 
     /// Builds the contact list in the slots; `Err(needed)` if it does not fit.
@@ -252,31 +307,8 @@ impl<'a> CdMut<'a> {
                 s.im_b = im_b;
                 s.ii_b = ii_b;
                 s.prep = Block::for_pair(im_a, ii_a, s.ra, im_b, ii_b, s.rb).prepare();
-                s.law = match s.b {
-                    WALL_LEFT | WALL_RIGHT => Law {
-                        k_roll: 0.0,
-                        mu_s: 0.0,
-                    },
-                    FLOOR => Law {
-                        k_roll: f64::INFINITY,
-                        mu_s: f64::INFINITY,
-                    },
-                    _ => {
-                        use super::def::RollingRadius::*;
-                        let rho = match cd.rolling_radius {
-                            Candidate => s.ra,
-                            Reduced => s.ra * s.rb / (s.ra + s.rb),
-                            Mean => 0.5 * (s.ra + s.rb),
-                            Max => s.ra.max(s.rb),
-                        };
-                        Law {
-                            k_roll: u.mu_r * rho,
-                            mu_s: cd.mu_s,
-                        }
-                    }
-                };
-                // LMGC90 IQS: an open contact may close within the step, not beyond.
-                s.qgap = s.gap.max(0.0) / u.h;
+                s.law = law_for(&cd, &u, s.b, s.ra, s.rb);
+                s.qgap = qgap_for(&u, s.gap);
             }
         }
         if k > cap_n { Err(k) } else { Ok(k) }
@@ -411,15 +443,17 @@ impl<'a> CdMut<'a> {
         acc
     }
 
-    /// Sweeps until the tolerance or `max_sweeps`; returns (sweeps, converged, E, e_max / g h).
-    fn solve(&mut self, n: usize, free2: f64) -> (u32, bool, f64, f64) {
+    /// Sweeps until the tolerance, a stall or `max_sweeps`; returns (sweeps, outcome, E,
+    /// e_max / g h).
+    fn solve(&mut self, n: usize, free2: f64) -> (u32, Solved, f64, f64) {
         if n == 0 {
-            return (0, true, 0.0, 0.0);
+            return (0, Solved::Converged, 0.0, 0.0);
         }
         let sd = self.st.def.solver;
         let gh = self.st.u.g * self.st.u.h;
         let slots = &mut self.slots[..n];
-        let bodies = &mut *self.bodies;
+        let len = self.bed.st.len();
+        let bodies = &mut self.bodies[..len];
         if sd.order == super::def::SweepOrder::Shuffled {
             for (k, s) in slots.iter_mut().enumerate() {
                 s.perm = k as u32;
@@ -427,8 +461,13 @@ impl<'a> CdMut<'a> {
         }
         let (mut res, mut res_max) = (f64::INFINITY, f64::INFINITY);
         let mut sweeps = 0u32;
+        // Stall detection: the normalised criterion c = max(E / tol, e_max / (f tol)) (converged
+        // at c <= 1) must fall by 10 % within every `stall_sweeps` sweeps.
+        let mut best = f64::INFINITY;
+        let mut best_at = 0u32;
         loop {
-            let check = (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
+            let check =
+                (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
             let order = match sd.order {
                 super::def::SweepOrder::Forward => 0,
                 super::def::SweepOrder::Alternating => (sweeps & 1) as u8,
@@ -459,11 +498,18 @@ impl<'a> CdMut<'a> {
                 };
                 res_max = acc.e_max / gh;
                 if res <= sd.tolerance && res_max <= sd.max_factor * sd.tolerance {
-                    return (sweeps, true, res, res_max);
+                    return (sweeps, Solved::Converged, res, res_max);
+                }
+                let c = (res / sd.tolerance).max(res_max / (sd.max_factor * sd.tolerance));
+                if c < 0.9 * best {
+                    best = c;
+                    best_at = sweeps;
+                } else if sd.stall_sweeps > 0 && sweeps - best_at >= sd.stall_sweeps {
+                    return (sweeps, Solved::Stalled, res, res_max);
                 }
             }
             if sweeps >= sd.max_sweeps {
-                return (sweeps, false, res, res_max);
+                return (sweeps, Solved::MaxSweeps, res, res_max);
             }
         }
     }
@@ -473,10 +519,11 @@ impl<'a> CdMut<'a> {
         &mut self,
         n: usize,
         sweeps: u32,
-        converged: bool,
+        outcome: Solved,
         res: f64,
         res_max: f64,
     ) -> StepStats {
+        let converged = outcome == Solved::Converged;
         let u = self.st.u;
         let c = u.theta * u.h;
         let len = self.bed.st.len();
@@ -485,10 +532,23 @@ impl<'a> CdMut<'a> {
         let periodic = self.bed.st.dims.periodic;
         let mut ke = 0.0;
         let mut vmax2 = 0.0f64;
+        // Safety net: the alert distance assumes |V_{k+1}| <= v_max + g h, which a converged
+        // solve keeps (contact impulses dissipate; design note §2). An unconverged solve can
+        // break it; such a velocity is scaled down to that bound (counted) so that no disk jumps
+        // past a contact it was never tested against.
+        let vlim = u.vmax + u.g * u.h;
+        let mut clamped = 0u32;
         for k in nb..len {
             let b = &mut self.bodies[k];
             if b.fixed != 0 {
                 continue;
+            }
+            let s2 = b.vx * b.vx + b.vy * b.vy;
+            if s2 > vlim * vlim {
+                let f = vlim / libm::sqrt(s2);
+                b.vx *= f;
+                b.vy *= f;
+                clamped += 1;
             }
             let d = &mut self.bed.disks[k];
             d.x += c * b.vx;
@@ -571,6 +631,8 @@ impl<'a> CdMut<'a> {
             active,
             rolling,
             converged: converged as u32,
+            stalled: (outcome == Solved::Stalled) as u32,
+            clamped,
             reserved: 0,
         };
         let k = &mut self.st.counters;
@@ -579,6 +641,10 @@ impl<'a> CdMut<'a> {
         if !converged {
             k.unconverged_steps += 1;
         }
+        if outcome == Solved::Stalled {
+            k.stalled_steps += 1;
+        }
+        k.speed_clamps += clamped as u64;
         if max_speed < self.st.def.settle.speed * self.st.def.v_max {
             self.st.quiet = self.st.quiet.saturating_add(1);
         } else {
@@ -614,4 +680,73 @@ fn relax(p: [f64; 3], old: [f64; 3], omega: f64, law: &Law) -> [f64; 3] {
 /// `Case` from its stored code (for readers).
 pub(crate) fn case_of(code: u32) -> Case {
     Case::ALL.get(code as usize).copied().unwrap_or(Case::Open)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::state::Body;
+    use super::*;
+
+    /// The block W of a slot must be the velocity response of `local_u` to `apply` (W = H M⁻¹
+    /// Hᵀ, design note §6.2), for mobile and fixed antagonists, unequal radii, any frame.
+    #[test]
+    fn block_is_the_response_of_apply() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for trial in 0..200 {
+            let ang = 6.3 * rnd();
+            let (ra, rb) = (0.3 + 0.4 * rnd(), 0.3 + 0.4 * rnd());
+            let b_mobile = trial % 3 != 0;
+            let density = 0.5 + rnd();
+            let (im_a, ii_a) = inv_mass(density, ra);
+            let (im_b, ii_b) = if b_mobile {
+                inv_mass(density, rb)
+            } else {
+                (0.0, 0.0)
+            };
+            let s = Slot {
+                a: 0,
+                b: 1,
+                b_mobile: b_mobile as u32,
+                nx: libm::sin(ang),
+                ny: libm::cos(ang),
+                ra,
+                rb,
+                im_a,
+                ii_a,
+                im_b,
+                ii_b,
+                prep: Block::for_pair(im_a, ii_a, ra, im_b, ii_b, rb).prepare(),
+                ..Slot::ZERO
+            };
+            let mut bodies = [Body::ZERO; 2];
+            bodies[0].vx = rnd() - 0.5;
+            bodies[0].w = rnd() - 0.5;
+            bodies[1].vy = rnd() - 0.5;
+            bodies[1].w = rnd() - 0.5;
+            let blk = *s.prep.block();
+            for col in 0..3 {
+                let mut e = [0.0; 3];
+                e[col] = 1.0;
+                let u0 = CdMut::local_u(&bodies, &s);
+                let mut b2 = bodies;
+                CdMut::apply(&mut b2, &s, e);
+                let u1 = CdMut::local_u(&b2, &s);
+                let w = blk.apply(e);
+                for row in 0..3 {
+                    let du = u1[row] - u0[row];
+                    assert!(
+                        (du - w[row]).abs() < 1e-12 * (1.0 + w[row].abs()),
+                        "trial {trial} col {col} row {row}: {du} vs {}",
+                        w[row]
+                    );
+                }
+            }
+        }
+    }
 }
