@@ -33,6 +33,7 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod cd;
 pub mod def;
 #[cfg(feature = "ca")]
 pub mod deposition;
@@ -46,6 +47,7 @@ pub mod snapshot;
 pub mod storage;
 pub mod validate;
 
+pub use cd::{CdBed, CdDef, CdLayout, CdMut, CdRef, CdState, SettleDef, SolverDef, StepStats};
 pub use def::{BedDef, Bottom, Lateral};
 pub use error::{Error, Invariant};
 pub use metrics::{Metrics, MetricsDef};
