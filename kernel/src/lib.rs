@@ -12,7 +12,8 @@
 //! - [`metrics::measure`] computes solid fraction, coordination, connectivity, fabric and the
 //!   surface envelope of any bed.
 //!
-//! Cargo features (all default): `ca` (critical-angle deposition), `metrics`, `snapshot`;
+//! Cargo features (all default): `ca` (critical-angle deposition), `metrics`, `snapshot`, `cd`
+//! (contact dynamics; needs `metrics`);
 //! `validate` (off) checks invariants after every deposition. A build without a feature carries
 //! none of its code.
 //!
@@ -33,6 +34,7 @@
 #[cfg(test)]
 extern crate std;
 
+#[cfg(feature = "cd")]
 pub mod cd;
 pub mod def;
 #[cfg(feature = "ca")]
@@ -47,6 +49,7 @@ pub mod snapshot;
 pub mod storage;
 pub mod validate;
 
+#[cfg(feature = "cd")]
 pub use cd::{CdBed, CdDef, CdLayout, CdMut, CdRef, CdState, SettleDef, SolverDef, StepStats};
 pub use def::{BedDef, Bottom, Lateral};
 pub use error::{Error, Invariant};

@@ -6,7 +6,8 @@
 //! Positions must match it to 1e-12 d (for θ = 1/2 and 1, with an initial speed above the
 //! barrier and a horizontal component that wraps across the periodic seam), velocities too, and
 //! the rotation is untouched.
-#[path = "cd_common.rs"]
+#![cfg(all(feature = "cd", feature = "ca"))]
+#[path = "cd_common/mod.rs"]
 mod cd_common;
 use cd_common::*;
 use granbed::CdDef;

@@ -9,7 +9,8 @@
 //!   including 0 (free rolling): the local-minimum rule.
 //! - At theta = theta_c exactly the CD law sticks (|M| <= mu_r r N is closed), while the CA rule
 //!   |theta| < theta_c is strict: documented in docs/cd.md.
-#[path = "cd_common.rs"]
+#![cfg(all(feature = "cd", feature = "ca"))]
+#[path = "cd_common/mod.rs"]
 mod cd_common;
 use cd_common::*;
 use granbed::CdDef;
