@@ -175,16 +175,36 @@ pub fn save(bed: &BedRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
     Ok(n)
 }
 
-/// Restores a snapshot into caller storage made for `layout` (its capacity must hold the saved
-/// disks). The arrays and `state` are written only when every check has passed.
-pub fn restore<'a>(
-    bytes: &[u8],
-    state: &'a mut BedState,
-    disks: &'a mut [Disk],
-    next: &'a mut [u32],
-    grid: &'a mut [u32],
-    layout: &Layout,
-) -> Result<BedMut<'a>, Error> {
+/// What a snapshot holds, read and checked by [`info`] without writing anything.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Info {
+    /// Kind of bed ([`KIND_CA`]).
+    pub kind: u32,
+    /// The definition the saved bed was made from.
+    pub def: BedDef,
+    /// Disks in the saved bed, base included: the smallest capacity it can be restored into.
+    pub len: usize,
+    /// Capacity of the saved bed, base included.
+    pub capacity: usize,
+}
+
+/// Everything [`restore`] needs from the bytes, all checked.
+struct Parsed {
+    info: Info,
+    n_base: u32,
+    draws: [u64; 3],
+    counters: [u64; 8],
+    /// Byte offset of the first disk.
+    disks_at: usize,
+}
+
+/// Reads and checks a snapshot: format, checksum, definition, counts and every disk. `Ok` means
+/// [`restore`] succeeds into any storage made for `info.def` with room for `info.len` disks.
+pub fn info(bytes: &[u8]) -> Result<Info, Error> {
+    parse(bytes).map(|p| p.info)
+}
+
+fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     let mut r = Reader { buf: bytes, at: 0 };
     if r.take::<8>()? != MAGIC
         || r.u32()? != VERSION
@@ -234,7 +254,7 @@ pub fn restore<'a>(
         bottom,
     };
     def.validate().map_err(|_| Error::BadSnapshot)?;
-    let (_cap, _ncol, _nrow) = (r.u32()?, r.u32()?, r.u32()?);
+    let (cap, _ncol, _nrow) = (r.u32()?, r.u32()?, r.u32()?);
     let (len, n_base) = (r.u32()?, r.u32()?);
     let _pad = r.u32()?;
     let draws = [r.u64()?, r.u64()?, r.u64()?];
@@ -243,22 +263,16 @@ pub fn restore<'a>(
         *v = r.u64()?;
     }
     let ndisks = (plen - FIXED_PAYLOAD) / 24;
-    if ndisks != len as usize || n_base as usize != def.base_count() || len < n_base {
+    if ndisks != len as usize
+        || n_base as usize != def.base_count()
+        || len < n_base
+        || cap < len
+        || cap as usize > crate::storage::MAX_CAPACITY
+    {
         return Err(Error::BadSnapshot);
     }
-    // The target storage: same definition, room for every saved disk.
-    let mut st = BedState::new(&def, layout).map_err(|_| Error::BadSnapshot)?;
-    if (len as usize) > layout.capacity {
-        return Err(Error::CapacityExceeded);
-    }
-    if disks.len() < layout.capacity
-        || next.len() < layout.capacity
-        || grid.len() < layout.grid_words
-    {
-        return Err(Error::StorageTooSmall);
-    }
-    // Read and check every disk before writing any.
-    let start = r.at;
+    // Check every disk.
+    let disks_at = r.at;
     for _ in 0..ndisks {
         let k = Disk {
             x: r.f64()?,
@@ -272,8 +286,47 @@ pub fn restore<'a>(
             return Err(Error::BadSnapshot);
         }
     }
+    Ok(Parsed {
+        info: Info {
+            kind: KIND_CA,
+            def,
+            len: len as usize,
+            capacity: cap as usize,
+        },
+        n_base,
+        draws,
+        counters: cv,
+        disks_at,
+    })
+}
+
+/// Restores a snapshot into caller storage made for `layout` (its capacity must hold the saved
+/// disks). The arrays and `state` are written only when every check has passed.
+pub fn restore<'a>(
+    bytes: &[u8],
+    state: &'a mut BedState,
+    disks: &'a mut [Disk],
+    next: &'a mut [u32],
+    grid: &'a mut [u32],
+    layout: &Layout,
+) -> Result<BedMut<'a>, Error> {
+    let p = parse(bytes)?;
+    let (def, len, ndisks) = (p.info.def, p.info.len as u32, p.info.len);
+    let seed = def.seed;
+    let (draws, cv) = (p.draws, p.counters);
+    // The target storage: same definition, room for every saved disk.
+    let mut st = BedState::new(&def, layout).map_err(|_| Error::BadSnapshot)?;
+    if (len as usize) > layout.capacity {
+        return Err(Error::CapacityExceeded);
+    }
+    if disks.len() < layout.capacity
+        || next.len() < layout.capacity
+        || grid.len() < layout.grid_words
+    {
+        return Err(Error::StorageTooSmall);
+    }
     st.len = len;
-    st.n_base = n_base;
+    st.n_base = p.n_base;
     st.drop = Stream::at(seed, rng::DROP, draws[0]);
     st.radius = Stream::at(seed, rng::RADIUS, draws[1]);
     st.tie = Stream::at(seed, rng::TIE, draws[2]);
@@ -290,7 +343,7 @@ pub fn restore<'a>(
     // All checks passed: write.
     let mut r = Reader {
         buf: bytes,
-        at: start,
+        at: p.disks_at,
     };
     for slot in disks[..ndisks].iter_mut() {
         *slot = Disk {
