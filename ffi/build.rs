@@ -18,6 +18,7 @@ const SOURCES: &[&str] = &[
     "src/def.rs",
     "src/bed.rs",
     "src/metrics.rs",
+    "src/snapshot.rs",
 ];
 
 fn main() {

@@ -139,7 +139,9 @@ module granbed
     public :: gb_status_string, gb_version, gb_bed_def_default, gb_bed_def_base_count, &
         gb_bed_align, gb_bed_size, gb_bed_init, gb_bed_deinit, gb_bed_deposit, gb_bed_len, &
         gb_bed_capacity, gb_bed_base_count, gb_bed_counters, gb_bed_state_hash, gb_bed_disks, &
-        gb_metrics_def_default, gb_bed_measure, gb_bed_contacts, gb_bed_angle_histogram, gb_string
+        gb_metrics_def_default, gb_bed_measure, gb_bed_contacts, gb_bed_angle_histogram, &
+        gb_bed_snapshot_size, gb_bed_snapshot_save, gb_bed_snapshot_restore_size, &
+        gb_bed_snapshot_restore, gb_string
 
     interface
         !> Static text of a status number.
@@ -305,6 +307,51 @@ module granbed
             integer(c_int64_t), intent(out) :: out_total
             integer(c_int32_t) :: status
         end function gb_bed_angle_histogram
+
+        !> Bytes gb_bed_snapshot_save writes for this bed.
+        function gb_bed_snapshot_size(bed, out_bytes) bind(C, name="gb_bed_snapshot_size") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            integer(c_size_t), intent(out) :: out_bytes
+            integer(c_int32_t) :: status
+        end function gb_bed_snapshot_size
+
+        !> Writes a snapshot of the bed into buf (c_loc of a byte buffer of len bytes).
+        function gb_bed_snapshot_save(bed, buf, len, out_written) &
+                bind(C, name="gb_bed_snapshot_save") result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            type(c_ptr), value :: buf
+            integer(c_size_t), value :: len
+            integer(c_size_t), intent(out) :: out_written
+            integer(c_int32_t) :: status
+        end function gb_bed_snapshot_save
+
+        !> Bytes of bed memory a restore of the snapshot with room for capacity disks needs
+        !> (capacity 0: the saved capacity).
+        function gb_bed_snapshot_restore_size(snapshot, snapshot_len, capacity, out_bytes) &
+                bind(C, name="gb_bed_snapshot_restore_size") result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: snapshot
+            integer(c_size_t), value :: snapshot_len
+            integer(c_size_t), value :: capacity
+            integer(c_size_t), intent(out) :: out_bytes
+            integer(c_int32_t) :: status
+        end function gb_bed_snapshot_restore_size
+
+        !> Restores a snapshot as a bed in mem (as gb_bed_init); mem is untouched on failure.
+        function gb_bed_snapshot_restore(mem, len, snapshot, snapshot_len, capacity, out) &
+                bind(C, name="gb_bed_snapshot_restore") result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: mem
+            integer(c_size_t), value :: len
+            type(c_ptr), value :: snapshot
+            integer(c_size_t), value :: snapshot_len
+            integer(c_size_t), value :: capacity
+            type(c_ptr), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_bed_snapshot_restore
     end interface
 
     interface

@@ -693,6 +693,80 @@ GbStatus gb_bed_angle_histogram(const struct GbBed *bed,
                                 size_t nbins,
                                 uint64_t *out_total);
 
+/**
+ * Exact number of bytes `gb_bed_snapshot_save()` writes for this bed.
+ *
+ * # Safety
+ * `bed` as in `gb_bed_len` (a reader); `out_bytes` must be NULL or point to a writable
+ * `size_t` outside the bed. Calling with NULL is fine. `*out_bytes` is written only on success.
+ */
+GB_MUST_USE GbStatus gb_bed_snapshot_size(const struct GbBed *bed, size_t *out_bytes);
+
+/**
+ * Writes a snapshot of the bed into `[buf, buf + len)` and sets `*out_written` to its length
+ * (`gb_bed_snapshot_size()`); bytes after it are left alone. The bed is not changed.
+ *
+ * `len` below the snapshot size gives `GB_STATUS_BUFFER_TOO_SMALL` and writes nothing; `buf`
+ * may be NULL only with `len == 0` (which is then too small). A buffer overlapping the bed is
+ * refused (`GB_STATUS_INVALID_ARGUMENT`). `buf` needs no alignment.
+ *
+ * # Safety
+ * `bed` as in `gb_bed_len`; `buf` must be NULL (with `len == 0`) or point to `len` writable
+ * bytes; `out_written` must be NULL or point to a writable `size_t` outside the bed.
+ */
+GB_MUST_USE
+GbStatus gb_bed_snapshot_save(const struct GbBed *bed,
+                              void *buf,
+                              size_t len,
+                              size_t *out_written);
+
+/**
+ * Exact number of bytes of bed memory `gb_bed_snapshot_restore()` needs to restore
+ * `[snapshot, snapshot + snapshot_len)` with room for `capacity` disks (base included;
+ * 0 = the capacity the bed was saved with); a multiple of `gb_bed_align()`.
+ *
+ * Fails as `gb_bed_snapshot_restore()` does on the snapshot and the capacity
+ * (`GB_STATUS_BAD_SNAPSHOT`, `GB_STATUS_CAPACITY_EXCEEDED`, `GB_STATUS_INVALID_ARGUMENT`).
+ *
+ * # Safety
+ * `snapshot` must be NULL or point to `snapshot_len` readable bytes; `out_bytes` must be NULL
+ * or point to a writable `size_t`. `*out_bytes` is written only on success.
+ */
+GB_MUST_USE
+GbStatus gb_bed_snapshot_restore_size(const void *snapshot,
+                                      size_t snapshot_len,
+                                      size_t capacity,
+                                      size_t *out_bytes);
+
+/**
+ * Restores the snapshot `[snapshot, snapshot + snapshot_len)` as a bed with room for
+ * `capacity` disks (base included; 0 = the capacity it was saved with) in the caller's memory
+ * `[mem, mem + len)`, and returns it in `*out` (`*out == mem`). The restored bed continues bit
+ * for bit as the saved one would have: same state hash, same later depositions.
+ *
+ * As `gb_bed_init`: `mem` aligned to `gb_bed_align()` (`GB_STATUS_MISALIGNED`), `len` at least
+ * `gb_bed_snapshot_restore_size()` (`GB_STATUS_BUFFER_TOO_SMALL`); the library keeps no pointer
+ * to `mem` or to the snapshot. A truncated, corrupted, wrong-version or wrong-kind snapshot
+ * gives `GB_STATUS_BAD_SNAPSHOT`; a capacity below the saved disk count
+ * `GB_STATUS_CAPACITY_EXCEEDED`; a snapshot or `out` inside `[mem, mem + size)`
+ * `GB_STATUS_INVALID_ARGUMENT`.
+ *
+ * On failure nothing is written: neither `*out` nor any byte of `mem`, so a bed already in
+ * `mem` stays intact. Everything is checked before the first write.
+ *
+ * # Safety
+ * Caller owns `mem`, as for `gb_bed_init`; `snapshot` must be NULL or point to `snapshot_len`
+ * readable bytes that nothing changes during the call; `out` must be NULL or point to a
+ * writable `GbBed*` outside `mem`.
+ */
+GB_MUST_USE
+GbStatus gb_bed_snapshot_restore(void *mem,
+                                 size_t len,
+                                 const void *snapshot,
+                                 size_t snapshot_len,
+                                 size_t capacity,
+                                 struct GbBed **out);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

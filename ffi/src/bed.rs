@@ -275,7 +275,7 @@ pub(crate) struct Span {
 }
 
 impl Span {
-    fn of<T>(p: *const T, bytes: usize) -> Span {
+    pub(crate) fn of<T>(p: *const T, bytes: usize) -> Span {
         let start = p as usize;
         Span {
             start,

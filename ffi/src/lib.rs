@@ -33,6 +33,7 @@ pub mod bed;
 pub mod def;
 pub mod layout;
 pub mod metrics;
+pub mod snapshot;
 mod ptr;
 pub mod status;
 

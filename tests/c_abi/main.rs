@@ -440,7 +440,9 @@ fn fortran_param(c: &str, next: Option<&str>) -> (String, String) {
     match c {
         "uint32_t" => s("integer(c_int32_t)", "value"),
         "size_t" => s("integer(c_size_t)", "value"),
-        "void *" | "struct GbBed *" | "const struct GbBed *" => s("type(c_ptr)", "value"),
+        "void *" | "const void *" | "struct GbBed *" | "const struct GbBed *" => {
+            s("type(c_ptr)", "value")
+        }
         "struct GbBed **" => s("type(c_ptr)", "intent(out)"),
         _ if buffer && c.ends_with(" *") => s("type(c_ptr)", "value"),
         "size_t *" => s("integer(c_size_t)", "intent(out)"),

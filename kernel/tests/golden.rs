@@ -1,0 +1,134 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Golden determinism: fixed scenes whose state hash and disk count are committed constants.
+//!
+//! The other determinism tests compare two runs of the same build (`ca_model.rs`), a snapshot
+//! with the uninterrupted run (`snapshot.rs`), the firmware on an emulated Cortex-M with the host
+//! (`firmware_qemu.rs`) and the C, C++ and Fortran drivers with the Rust API (`tests/c_abi`).
+//! None of them notices a change that moves every build the same way: a new libm, a
+//! reordered stream draw, a changed tie rule. These constants do. They were produced by this
+//! file itself and must only change together with a deliberate, documented model change
+//! (docs/determinism.md, "what breaks it"): a mismatch prints the values to pin, and the commit
+//! that pins new ones says why.
+//!
+//! The C ABI test `drivers_print_the_golden_hash` (crate `granbed-tests`) reads
+//! [`GOLDEN_CA_HASH`] from this file and requires the C, C++ and Fortran drivers to print it for
+//! the same scene. Runs in debug and release (CI runs both) and, for the small scene, under Miri.
+//!
+//! A contact-dynamics scene will be one more entry of `SCENES` (its own kind of run, the same
+//! check).
+#![cfg(all(feature = "ca", feature = "metrics"))]
+
+mod common;
+use common::HeapBed;
+use granbed::{BedDef, Bottom, Lateral, validate};
+
+/// The golden critical-angle scene: default width (32), theta_c = 35 degrees, seed 42,
+/// 500 disks. The C drivers run it as `deposit 35 42 500`.
+pub const GOLDEN_CA_THETA: f64 = 35.0;
+/// Seed of the golden critical-angle scene.
+pub const GOLDEN_CA_SEED: u64 = 42;
+/// Deposited disks of the golden critical-angle scene.
+pub const GOLDEN_CA_DISKS: usize = 500;
+/// State hash of the golden critical-angle scene.
+pub const GOLDEN_CA_HASH: u64 = 0x07BC_EFC6_05EB_9AC3;
+/// Disks of the golden critical-angle scene, base included.
+pub const GOLDEN_CA_LEN: usize = 532;
+
+/// One golden scene: a definition, disks to deposit, and the pinned results.
+struct Golden {
+    name: &'static str,
+    def: BedDef,
+    disks: usize,
+    hash: u64,
+    len: usize,
+}
+
+fn scenes() -> [Golden; 3] {
+    [
+        Golden {
+            name: "ca-mono (theta_c 35, seed 42, 500 disks, width 32)",
+            def: BedDef {
+                theta_c_deg: GOLDEN_CA_THETA,
+                seed: GOLDEN_CA_SEED,
+                ..BedDef::default()
+            },
+            disks: GOLDEN_CA_DISKS,
+            hash: GOLDEN_CA_HASH,
+            len: GOLDEN_CA_LEN,
+        },
+        Golden {
+            name: "ca-poly (radii 0.3..0.7, theta_c 25, seed 7, 500 disks, width 32)",
+            def: BedDef {
+                theta_c_deg: 25.0,
+                seed: 7,
+                radius: 0.3,
+                radius_max: 0.7,
+                ..BedDef::default()
+            },
+            disks: 500,
+            hash: 0x9A9A_036A_8977_9C3D,
+            len: 532,
+        },
+        Golden {
+            name: "ca-walls-floor (theta_c 60, seed 5, 300 disks, width 20)",
+            def: BedDef {
+                theta_c_deg: 60.0,
+                seed: 5,
+                width: 20.0,
+                lateral: Lateral::Walls,
+                bottom: Bottom::Floor,
+                ..BedDef::default()
+            },
+            disks: 300,
+            hash: 0x0EBF_E3DC_4CE0_AE4A,
+            len: 300,
+        },
+    ]
+}
+
+#[test]
+#[cfg_attr(miri, ignore = "500-disk scenes; miri_scenes.rs has the tiny ones")]
+fn golden_scenes_give_the_pinned_hashes() {
+    let mut wrong = Vec::new();
+    for g in scenes() {
+        let bed = HeapBed::filled(&g.def, g.disks);
+        let b = bed.bed();
+        assert_eq!(validate::check_bed(&b), Ok(()), "{}", g.name);
+        let (hash, len) = (b.state_hash(), b.state().len());
+        if (hash, len) != (g.hash, g.len) {
+            wrong.push(format!(
+                "{}: got hash 0x{hash:016X} len {len}, pinned 0x{:016X} len {}",
+                g.name, g.hash, g.len
+            ));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "golden scenes changed (pin the new values only with a documented model change):\n{}",
+        wrong.join("\n")
+    );
+}
+
+/// The same scene deposited in uneven chunks gives the same pinned hash (the golden value
+/// is a property of the scene, not of the call pattern).
+#[test]
+#[cfg_attr(miri, ignore = "500-disk scene")]
+fn golden_ca_hash_does_not_depend_on_the_call_pattern() {
+    let g = &scenes()[0];
+    let mut bed = HeapBed::new(&g.def, g.disks);
+    let mut left = g.disks;
+    for chunk in [1, 2, 3, 97, 150].into_iter().cycle() {
+        let n = chunk.min(left);
+        bed.deposit(n).unwrap();
+        left -= n;
+        if left == 0 {
+            break;
+        }
+    }
+    assert_eq!(
+        bed.bed().state_hash(),
+        GOLDEN_CA_HASH,
+        "got 0x{:016X}",
+        bed.bed().state_hash()
+    );
+}
