@@ -79,6 +79,9 @@ program deposit
         " event_cap=" // i0(m%counters%event_cap)
     print '(A)', "hash=0x" // hex16(hash)
     call check(gb_bed_deinit(bed), "gb_bed_deinit")
+    ! Main-program allocatables are never freed automatically (they are implicitly saved);
+    ! release them so that valgrind's leak check sees a clean exit.
+    deallocate (mem, line)
 
 contains
 

@@ -33,8 +33,8 @@ pub mod bed;
 pub mod def;
 pub mod layout;
 pub mod metrics;
-pub mod snapshot;
 mod ptr;
+pub mod snapshot;
 pub mod status;
 
 #[cfg(test)]

@@ -12,6 +12,9 @@
  * conversion undefined in theory, but no access happens through it (the library refuses it
  * first), and that is exactly the case being tested.
  *
+ * Snapshots: every truncation and every single-bit flip of a good snapshot, restored over a
+ * live bed, must give GB_STATUS_BAD_SNAPSHOT and leave that bed as it was.
+ *
  * Prints one "ok <case>" line per case and "bad_input: N cases passed"; exits 1 on the first
  * failure, naming it.
  */
@@ -55,6 +58,7 @@ static int cases = 0;
 #define WORDS 8192 /* 64 KiB per buffer: enough for the scenes below */
 
 static uint64_t mem_a[WORDS], mem_b[WORDS], zeros[WORDS];
+static unsigned char snap[32768], snap_bad[32768];
 static uint64_t scratch_words[512]; /* 8-aligned, so scratch + k is aligned to gcd(8, k) */
 #define scratch ((unsigned char *)scratch_words)
 
@@ -79,6 +83,29 @@ static size_t n0;
 static void bed_unchanged(const GbBed *bed, const char *after)
 {
     if (hash_of(bed) != h0 || len_of(bed) != n0) FAIL("bed changed after %s", after);
+}
+
+/* The snapshot checksum (FNV-1a 64 over little-endian 8-byte words, the last one zero-padded),
+ * to forge a snapshot whose checksum is right but whose content is not. */
+static void fix_checksum(unsigned char *b, size_t n)
+{
+    uint64_t h = 0xcbf29ce484222325ull;
+    size_t k, j;
+    for (k = 0; k < n - 8; k += 8)
+        for (j = 0; j < 8; j++) {
+            h ^= (k + j < n - 8) ? b[k + j] : 0u;
+            h *= 0x100000001b3ull;
+        }
+    for (j = 0; j < 8; j++) b[n - 8 + j] = (unsigned char)(h >> (8 * j));
+}
+
+static int all_bytes(const void *p, size_t n, unsigned char v)
+{
+    const unsigned char *c = (const unsigned char *)p;
+    size_t k;
+    for (k = 0; k < n; k++)
+        if (c[k] != v) return 0;
+    return 1;
 }
 
 int main(void)
@@ -334,6 +361,148 @@ int main(void)
     EXPECT(gb_bed_state_hash((const GbBed *)(void *)mem_b, &u), GB_STATUS_NOT_INITIALIZED);
     EXPECT(gb_bed_deinit((GbBed *)(void *)mem_b), GB_STATUS_NOT_INITIALIZED);
     bed_unchanged(bed, "copy and release");
+
+    /* ---- snapshots ---- */
+    {
+        size_t snap_len = 0, rbytes = 0, k;
+        GbBed *rb = sentinel_bed;
+        EXPECT(gb_bed_snapshot_size(bed, &snap_len), GB_STATUS_OK);
+        CHECK(snap_len > 100 && snap_len <= sizeof snap);
+        /* NULL pointers. */
+        sz = 77;
+        EXPECT(gb_bed_snapshot_size(NULL, &sz), GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_size(bed, NULL), GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_save(NULL, snap, sizeof snap, &sz), GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_save(bed, NULL, sizeof snap, &sz), GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_save(bed, snap, sizeof snap, NULL), GB_STATUS_NULL_ARGUMENT);
+        CHECK(sz == 77);
+        /* Too small: nothing written. */
+        memset(snap, 0xA5, sizeof snap);
+        EXPECT(gb_bed_snapshot_save(bed, snap, snap_len - 1, &sz), GB_STATUS_BUFFER_TOO_SMALL);
+        EXPECT(gb_bed_snapshot_save(bed, snap, 0, &sz), GB_STATUS_BUFFER_TOO_SMALL);
+        EXPECT(gb_bed_snapshot_save(bed, NULL, 0, &sz), GB_STATUS_BUFFER_TOO_SMALL);
+        CHECK(sz == 77 && all_bytes(snap, sizeof snap, 0xA5));
+        /* Into the bed itself, misaligned outputs, memory that is not a bed. */
+        EXPECT(gb_bed_snapshot_save(bed, mem_a + 100, sizeof mem_a - 800, &sz),
+               GB_STATUS_INVALID_ARGUMENT);
+        EXPECT(gb_bed_snapshot_save(bed, snap, sizeof snap, (size_t *)(void *)(mem_a + 2)),
+               GB_STATUS_INVALID_ARGUMENT);
+        EXPECT(gb_bed_snapshot_size(bed, (size_t *)(void *)(scratch + 4)), GB_STATUS_MISALIGNED);
+        EXPECT(gb_bed_snapshot_save(bed, snap, sizeof snap, (size_t *)(void *)(scratch + 1)),
+               GB_STATUS_MISALIGNED);
+        EXPECT(gb_bed_snapshot_size((const GbBed *)(void *)zeros, &sz), GB_STATUS_NOT_INITIALIZED);
+        EXPECT(gb_bed_snapshot_save((const GbBed *)(void *)zeros, snap, sizeof snap, &sz),
+               GB_STATUS_NOT_INITIALIZED);
+        CHECK(sz == 77 && all_bytes(snap, sizeof snap, 0xA5));
+        bed_unchanged(bed, "snapshot save errors");
+        /* The good snapshot (odd offset: no alignment needed). */
+        EXPECT(gb_bed_snapshot_save(bed, snap + 1, sizeof snap - 1, &sz), GB_STATUS_OK);
+        CHECK(sz == snap_len && snap[0] == 0xA5 && snap[snap_len + 1] == 0xA5);
+        memmove(snap, snap + 1, snap_len);
+        bed_unchanged(bed, "snapshot save");
+        EXPECT(gb_bed_snapshot_restore_size(snap, snap_len, 0, &rbytes), GB_STATUS_OK);
+        CHECK(rbytes == bytes && rbytes <= sizeof mem_b);
+
+        /* Restore: NULLs, alignment, sizes; mem_b (pattern 0xA5) must stay as it is. */
+        memset(mem_b, 0xA5, sizeof mem_b);
+        sz = 77;
+        EXPECT(gb_bed_snapshot_restore_size(NULL, snap_len, 0, &sz), GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_restore_size(snap, snap_len, 0, NULL), GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_restore_size(snap, snap_len, 0, (size_t *)(void *)(scratch + 2)),
+               GB_STATUS_MISALIGNED);
+        EXPECT(gb_bed_snapshot_restore(NULL, sizeof mem_b, snap, snap_len, 0, &rb),
+               GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, NULL, snap_len, 0, &rb),
+               GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, 0, NULL),
+               GB_STATUS_NULL_ARGUMENT);
+        EXPECT(gb_bed_snapshot_restore((unsigned char *)mem_b + 4, sizeof mem_b - 8, snap, snap_len,
+                                       0, &rb),
+               GB_STATUS_MISALIGNED);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, 0,
+                                       (GbBed **)(void *)(scratch + 4)),
+               GB_STATUS_MISALIGNED);
+        EXPECT(gb_bed_snapshot_restore(mem_b, rbytes - 1, snap, snap_len, 0, &rb),
+               GB_STATUS_BUFFER_TOO_SMALL);
+        EXPECT(gb_bed_snapshot_restore(mem_b, 0, snap, snap_len, 0, &rb),
+               GB_STATUS_BUFFER_TOO_SMALL);
+        /* Capacity below the saved disk count (and below the base count), or absurd. */
+        EXPECT(gb_bed_snapshot_restore_size(snap, snap_len, n0 - 1, &sz),
+               GB_STATUS_CAPACITY_EXCEEDED);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, n0 - 1, &rb),
+               GB_STATUS_CAPACITY_EXCEEDED);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, 1, &rb),
+               GB_STATUS_CAPACITY_EXCEEDED);
+        EXPECT(gb_bed_snapshot_restore_size(snap, snap_len, SIZE_MAX, &sz),
+               GB_STATUS_INVALID_ARGUMENT);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, SIZE_MAX, &rb),
+               GB_STATUS_INVALID_ARGUMENT);
+        /* Outputs or the snapshot inside the target memory. */
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, 0,
+                                       (GbBed **)(void *)(mem_b + 3)),
+               GB_STATUS_INVALID_ARGUMENT);
+        CHECK(sz == 77 && rb == sentinel_bed && all_bytes(mem_b, sizeof mem_b, 0xA5));
+        memcpy((unsigned char *)mem_b + 1000, snap, snap_len);
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, (unsigned char *)mem_b + 1000, snap_len,
+                                       0, &rb),
+               GB_STATUS_INVALID_ARGUMENT);
+        CHECK(memcmp((unsigned char *)mem_b + 1000, snap, snap_len) == 0 && rb == sentinel_bed);
+        memset(mem_b, 0xA5, sizeof mem_b);
+
+        /* Damaged snapshots, restored over the live bed: refused, the bed untouched. */
+        EXPECT(gb_bed_snapshot_restore(mem_a, sizeof mem_a, snap, snap_len - 1, 0, &rb),
+               GB_STATUS_BAD_SNAPSHOT);
+        EXPECT(gb_bed_snapshot_restore(mem_a, sizeof mem_a, snap, 0, 0, &rb),
+               GB_STATUS_BAD_SNAPSHOT);
+        EXPECT(gb_bed_snapshot_restore(mem_a, sizeof mem_a, zeros, snap_len, 0, &rb),
+               GB_STATUS_BAD_SNAPSHOT);
+        EXPECT(gb_bed_snapshot_restore_size(snap, 17, 0, &sz), GB_STATUS_BAD_SNAPSHOT);
+        for (k = 0; k < snap_len; k++) {
+            if (gb_bed_snapshot_restore(mem_a, sizeof mem_a, snap, k, 0, &rb) !=
+                GB_STATUS_BAD_SNAPSHOT)
+                FAIL("snapshot truncated to %zu bytes was not refused", k);
+        }
+        cases++;
+        printf("ok every truncation (%zu) -> GB_STATUS_BAD_SNAPSHOT\n", snap_len);
+        bed_unchanged(bed, "truncated snapshots");
+        for (k = 0; k < snap_len; k++) {
+            memcpy(snap_bad, snap, snap_len);
+            snap_bad[k] ^= (unsigned char)(1u << (k % 8));
+            if (gb_bed_snapshot_restore(mem_a, sizeof mem_a, snap_bad, snap_len, 0, &rb) !=
+                GB_STATUS_BAD_SNAPSHOT)
+                FAIL("snapshot with byte %zu flipped was not refused", k);
+        }
+        cases++;
+        printf("ok every bit flip (%zu bytes) -> GB_STATUS_BAD_SNAPSHOT\n", snap_len);
+        bed_unchanged(bed, "corrupted snapshots");
+        /* Checksums put right, content wrong: another version, kind, NaN disk, bad enum. */
+        memcpy(snap_bad, snap, snap_len);
+        fix_checksum(snap_bad, snap_len);
+        CHECK(memcmp(snap_bad, snap, snap_len) == 0); /* the C checksum is the library's */
+#define FORGED(stmt)                                                                       \
+    do {                                                                                   \
+        memcpy(snap_bad, snap, snap_len);                                                  \
+        stmt;                                                                              \
+        fix_checksum(snap_bad, snap_len);                                                  \
+        EXPECT(gb_bed_snapshot_restore(mem_a, sizeof mem_a, snap_bad, snap_len, 0, &rb),   \
+               GB_STATUS_BAD_SNAPSHOT);                                                    \
+        bed_unchanged(bed, #stmt);                                                         \
+    } while (0)
+        FORGED(snap_bad[8] = 2);                     /* format version 2 */
+        FORGED(snap_bad[12] = 7);                    /* kind 7 */
+        FORGED(snap_bad[16] ^= 1);                   /* layout hash */
+        FORGED(snap_bad[24] ^= 1);                   /* payload length */
+        FORGED(memset(snap_bad + 32, 0xFF, 8));      /* width = NaN */
+        FORGED(snap_bad[32 + 5 * 8 + 8 + 4] = 9);    /* lateral = 9 */
+        FORGED(memset(snap_bad + snap_len - 8 - 24, 0xFF, 8)); /* last disk x = NaN */
+        CHECK(rb == sentinel_bed);
+
+        /* The good snapshot restores: same bed, over the 0xA5 pattern. */
+        EXPECT(gb_bed_snapshot_restore(mem_b, sizeof mem_b, snap, snap_len, 0, &rb), GB_STATUS_OK);
+        CHECK((void *)rb == (void *)mem_b && hash_of(rb) == h0 && len_of(rb) == n0);
+        EXPECT(gb_bed_deinit(rb), GB_STATUS_OK);
+    }
+    bed_unchanged(bed, "snapshots");
 
     /* ---- the bed still works after all this ---- */
     EXPECT(gb_bed_deposit(bed, cap - n0), GB_STATUS_OK);

@@ -15,6 +15,11 @@
 //!   deposit drivers print exactly the report the Rust API gives, for several scenes;
 //! - `bad_input.c` gets the documented status for every bad input, under the sanitizers;
 //! - the sweep's CSV matches the Rust API row by row;
+//! - the drivers print the golden hash pinned in `kernel/tests/golden.rs` for its scene;
+//! - `snapshot.c` saves mid-deposition, restores into fresh memory and continues to the
+//!   uninterrupted run's hash (the Rust API's), under the sanitizers;
+//! - (ignored, run by `.ci/reliability.sh`) every C program, plain `-O2 -g`, and the Fortran
+//!   driver under valgrind's memcheck with zero reports;
 //! - the documented link line is the one used here and in `examples/Makefile`, and
 //!   `make -C examples test` works.
 //!
@@ -923,8 +928,6 @@ fn c_bad_input_under_sanitizers() {
             "GB_STATUS_PANIC",
             "GB_STATUS_STORAGE_TOO_SMALL",
             "GB_STATUS_BAND_EMPTY",
-            // No snapshot entry point in the C ABI yet (the kernel has them; issue 8).
-            "GB_STATUS_BAD_SNAPSHOT",
             // A bug indicator of validation builds: no input can produce it.
             "GB_STATUS_INVARIANT",
         ];
@@ -1040,4 +1043,190 @@ fn makefile_builds_and_runs() {
         .env_remove("MAKEFLAGS")
         .env_remove("MFLAGS"));
     assert!(text.contains("drivers agree"), "make test output:\n{text}");
+}
+
+/// A `pub const NAME: T = value;` of `kernel/tests/golden.rs`, as text (underscores removed).
+fn golden_const(name: &str) -> String {
+    let text = read(root().join("kernel/tests/golden.rs"));
+    let l = text
+        .lines()
+        .find(|l| l.starts_with(&format!("pub const {name}:")))
+        .unwrap_or_else(|| panic!("{name} missing from kernel/tests/golden.rs"));
+    l.split('=')
+        .nth(1)
+        .unwrap()
+        .trim()
+        .trim_end_matches(';')
+        .replace('_', "")
+}
+
+/// The golden scene as driver arguments, and its pinned hash line.
+fn golden_scene() -> ([String; 3], String) {
+    let hash = golden_const("GOLDEN_CA_HASH");
+    let hex = hash.strip_prefix("0x").expect("hex hash");
+    let hash = u64::from_str_radix(hex, 16).expect("hash");
+    let theta: f64 = golden_const("GOLDEN_CA_THETA").parse().expect("theta");
+    let seed: u64 = golden_const("GOLDEN_CA_SEED").parse().expect("seed");
+    let disks: usize = golden_const("GOLDEN_CA_DISKS").parse().expect("disks");
+    (
+        scene_args(&(theta, seed, disks)),
+        format!("hash=0x{hash:016X}"),
+    )
+}
+
+#[test]
+fn drivers_print_the_golden_hash() {
+    let (args, want) = golden_scene();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = out("golden");
+    let c = o.join("deposit_c");
+    let cpp = o.join("deposit_cpp");
+    let f = o.join("deposit_f");
+    build(
+        &cc(),
+        C_FLAGS,
+        &["-O2"],
+        &root().join("examples/c/deposit.c"),
+        &c,
+    );
+    build(
+        &cxx(),
+        CXX_FLAGS,
+        &["-O2"],
+        &root().join("examples/cpp/deposit.cpp"),
+        &cpp,
+    );
+    build_fortran(&root().join("examples/fortran/deposit.f90"), &f);
+    for (name, exe) in [("C", &c), ("C++", &cpp), ("Fortran", &f)] {
+        let text = run(Command::new(exe).args(&args));
+        assert_eq!(
+            text.lines().last(),
+            Some(want.as_str()),
+            "{name} driver, golden scene {args:?}: pinned in kernel/tests/golden.rs"
+        );
+    }
+    // And the Rust API's report of the same scene (what drivers_agree_with_rust compares).
+    let rust = run(Command::new(env!("CARGO"))
+        .current_dir(root())
+        .args([
+            "run",
+            "-q",
+            "--release",
+            "-p",
+            "granbed-tests",
+            "--example",
+            "deposit",
+            "--",
+        ])
+        .args(&args)
+        .env_remove("CARGO_MAKEFLAGS")
+        .env_remove("MAKEFLAGS")
+        .env_remove("MFLAGS"));
+    assert_eq!(rust.lines().last(), Some(want.as_str()), "Rust API");
+}
+
+/// Scene of `snapshot.c`: (theta_c, seed, disks, cut).
+const SNAPSHOT_SCENES: &[(f64, u64, usize, usize)] =
+    &[(30.0, 1, 600, 250), (35.0, 42, 500, 1), (75.0, 9, 400, 399)];
+
+#[test]
+fn c_snapshot_resumes_bit_for_bit() {
+    let o = out("snapshot");
+    let exe = o.join("snapshot");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("tests/c_abi/snapshot.c"),
+        &exe,
+    );
+    for &(t, seed, disks, cut) in SNAPSHOT_SCENES {
+        let want = granbed_tests::run(t, seed, disks).hash;
+        let a = [
+            t.to_string(),
+            seed.to_string(),
+            disks.to_string(),
+            cut.to_string(),
+        ];
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        assert_eq!(
+            run_sanitized(&exe, &a),
+            format!("hash=0x{want:016X}\nsnapshot: ok\n"),
+            "snapshot.c {a:?}"
+        );
+    }
+}
+
+/// Runs `exe` under valgrind's memcheck: any error or leak exits 9 and fails.
+fn run_valgrind(exe: &Path, args: &[&str]) -> String {
+    let vg = tool("VALGRIND", "valgrind", "valgrind");
+    run(Command::new(vg)
+        .args([
+            "-q",
+            "--error-exitcode=9",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=all",
+        ])
+        .arg(exe)
+        .args(args))
+}
+
+/// The C programs built without sanitizers (`-O2 -g`, valgrind cannot run ASan binaries) and
+/// the Fortran driver, under memcheck. Ignored in the default suite (valgrind is not one of its
+/// requirements); `.ci/reliability.sh` runs it.
+#[test]
+#[ignore = "needs valgrind; run by .ci/reliability.sh"]
+fn valgrind_reports_nothing() {
+    let o = out("valgrind");
+    let plain = ["-O2", "-g"];
+    let progs = [
+        ("deposit_c", "examples/c/deposit.c"),
+        ("sweep_c", "examples/c/sweep.c"),
+        ("bad_input", "tests/c_abi/bad_input.c"),
+        ("snapshot", "tests/c_abi/snapshot.c"),
+    ];
+    for (name, src) in progs {
+        build(&cc(), C_FLAGS, &plain, &root().join(src), &o.join(name));
+    }
+    build(
+        &cxx(),
+        CXX_FLAGS,
+        &plain,
+        &root().join("examples/cpp/deposit.cpp"),
+        &o.join("deposit_cpp"),
+    );
+    build_fortran(
+        &root().join("examples/fortran/deposit.f90"),
+        &o.join("deposit_f"),
+    );
+    let (golden, want) = golden_scene();
+    let golden: Vec<&str> = golden.iter().map(String::as_str).collect();
+    for exe in ["deposit_c", "deposit_cpp", "deposit_f"] {
+        assert_eq!(
+            run_valgrind(&o.join(exe), &[]),
+            granbed_tests::report(30.0, 1, 1000),
+            "{exe} under valgrind"
+        );
+        let g = run_valgrind(&o.join(exe), &golden);
+        assert_eq!(
+            g.lines().last(),
+            Some(want.as_str()),
+            "{exe} golden under valgrind"
+        );
+    }
+    let csv = run_valgrind(
+        &o.join("sweep_c"),
+        &["-n", "150", "-s", "2", "0", "90", "45"],
+    );
+    assert_eq!(csv.lines().count(), 1 + 3 * 2, "sweep rows under valgrind");
+    let bad = run_valgrind(&o.join("bad_input"), &[]);
+    assert!(
+        bad.ends_with(" cases passed\n"),
+        "bad_input under valgrind:\n{bad}"
+    );
+    let snap = run_valgrind(&o.join("snapshot"), &[]);
+    assert!(
+        snap.ends_with("snapshot: ok\n"),
+        "snapshot.c under valgrind:\n{snap}"
+    );
 }
