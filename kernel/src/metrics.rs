@@ -382,10 +382,14 @@ pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
     }
     let h_mean = sum / ns as f64;
     let h_min = envelope_min(bed, hs_min);
-    let h_max = disks
-        .iter()
-        .map(|d| d.y + d.r)
-        .fold(f64::NEG_INFINITY, f64::max);
+    // The floor counts as height 0, as in the envelope (an empty floor bed has h_max = 0, not
+    // -inf below h_min = 0: fuzz finding F1, docs/reliability.md).
+    let h_floor = if bdef.bottom == crate::def::Bottom::Floor {
+        0.0
+    } else {
+        f64::NEG_INFINITY
+    };
+    let h_max = disks.iter().map(|d| d.y + d.r).fold(h_floor, f64::max);
 
     let y0 = dmean;
     let y1 = match def.band {
