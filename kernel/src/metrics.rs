@@ -320,9 +320,13 @@ fn envelope_min(bed: &BedRef<'_>, h0: f64) -> f64 {
     };
     let inside = |x: f64| st.grid_dims().periodic || (0.0..=def.width).contains(&x);
     let g = bed.grid();
+    // An arc ending on a wall has nothing past it: only interior arc ends are candidates (a
+    // walled bed otherwise reported h_min = -inf at x = 0 and x = width, so no density band:
+    // fuzz finding F2, docs/reliability.md).
+    let interior = |x: f64| st.grid_dims().periodic || (x > 0.0 && x < def.width);
     for (k, d) in disks.iter().enumerate() {
         for x in [d.x - d.r, d.x + d.r] {
-            if inside(x) {
+            if interior(x) {
                 // Just past the end of arc k the envelope is the highest of the other arcs.
                 h = h.min(envelope_at(bed, xmap(x), k));
             }
