@@ -271,18 +271,29 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     {
         return Err(Error::BadSnapshot);
     }
-    // Check every disk.
+    // Check every disk: finite, inside the width, and of a radius the definition allows (the
+    // base row exactly where `BedMut::init` puts it). A radius outside the definition's range
+    // would make every neighbourhood query around that disk scan a box of its size: a forged
+    // snapshot with r = 1e300 hung the invariant check and the metrics (fuzz finding F3).
     let disks_at = r.at;
-    for _ in 0..ndisks {
+    let rb = def.base_radius;
+    for i in 0..ndisks {
         let k = Disk {
             x: r.f64()?,
             y: r.f64()?,
             r: r.f64()?,
         };
-        if !(k.x.is_finite() && k.y.is_finite() && k.r.is_finite() && k.r > 0.0)
-            || k.x < 0.0
-            || k.x > def.width
-        {
+        let ok = if i < n_base as usize {
+            k.x == (2 * i + 1) as f64 * rb && k.y == 0.0 && k.r == rb
+        } else {
+            k.x.is_finite()
+                && k.y.is_finite()
+                && k.r >= def.radius
+                && k.r <= def.radius_max.max(def.radius)
+                && k.x >= 0.0
+                && k.x <= def.width
+        };
+        if !ok {
             return Err(Error::BadSnapshot);
         }
     }
