@@ -24,13 +24,15 @@
 //! targets and spins on bare-metal targets (`target_os = "none"`, where there is no process
 //! to end). So a panic ends the program at once, it never unwinds into C, and
 //! `GB_STATUS_PANIC` is reserved for a future hosted (`std`) build that would catch panics.
-#![cfg_attr(not(test), no_std)]
+#![cfg_attr(not(any(test, feature = "fuzzing")), no_std)]
 #![deny(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(clippy::undocumented_unsafe_blocks)]
 
 pub mod bed;
 pub mod def;
+#[cfg(feature = "fuzzing")]
+pub mod fuzzing;
 pub mod layout;
 pub mod metrics;
 mod ptr;
@@ -44,7 +46,7 @@ mod tests;
 ///
 /// Hosted targets call libc `abort()` (`SIGABRT`, exit status 134 from a shell). Bare-metal
 /// targets have no process to end, so the core spins; a watchdog or debugger takes over.
-#[cfg(not(test))]
+#[cfg(not(any(test, feature = "fuzzing")))]
 #[panic_handler]
 fn panic(_info: &core::panic::PanicInfo<'_>) -> ! {
     #[cfg(not(target_os = "none"))]

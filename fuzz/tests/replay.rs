@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Replays the saved fuzz inputs on stable, without libFuzzer: every file of `corpus/<target>/`
+//! and `regressions/<target>/` through the same property function the fuzz target runs
+//! (fuzz/src/lib.rs). A regression input is named after its finding (docs/reliability.md).
+//!
+//! `cargo test --release --manifest-path fuzz/Cargo.toml`
+
+use std::fs;
+use std::path::PathBuf;
+
+fn inputs(dir: &str, target: &str) -> Vec<(PathBuf, Vec<u8>)> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(dir)
+        .join(target);
+    let mut v: Vec<(PathBuf, Vec<u8>)> = match fs::read_dir(&d) {
+        Ok(rd) => rd
+            .map(|e| e.expect("dir entry").path())
+            .filter(|p| p.is_file())
+            .map(|p| {
+                let b = fs::read(&p).expect("read input");
+                (p, b)
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    v.sort();
+    v
+}
+
+fn replay(target: &str, f: fn(&[u8])) {
+    let corpus = inputs("corpus", target);
+    assert!(
+        !corpus.is_empty(),
+        "fuzz/corpus/{target} is empty: the seed corpus is committed"
+    );
+    let regressions = inputs("regressions", target);
+    for (p, b) in corpus.iter().chain(&regressions) {
+        eprintln!("replay {}", p.display());
+        f(b);
+    }
+    eprintln!(
+        "{target}: {} corpus inputs, {} regressions",
+        corpus.len(),
+        regressions.len()
+    );
+}
+
+#[test]
+fn replay_defs() {
+    replay("defs", granbed_fuzz::defs);
+}
+
+#[test]
+fn replay_sequence() {
+    replay("sequence", granbed_fuzz::sequence);
+}
+
+#[test]
+fn replay_snapshot() {
+    replay("snapshot", granbed_fuzz::snapshot);
+}
+
+/// The empty input and a few fixed ones run every target's setup path.
+#[test]
+fn trivial_inputs() {
+    for b in [&[][..], &[0u8; 64][..], &[0xFFu8; 64][..], b"granbed"] {
+        granbed_fuzz::defs(b);
+        granbed_fuzz::sequence(b);
+        granbed_fuzz::snapshot(b);
+    }
+}
+
+/// Fuzz finding F2: a walled bed with a base row reported h_min = -inf (the arc ends on the
+/// walls were treated as interior), hence no density band and rho = NaN.
+#[test]
+fn f2_walled_bed_envelope_minimum_is_finite() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    for deposited in [0, 1, 50, 300] {
+        let mut d = gb_bed_def_default();
+        d.width = 16.0;
+        d.lateral = GbLateral::Walls as u32;
+        d.seed = 4;
+        let (_m, b) = granbed_fuzz::init(&d, 16 + 300).unwrap();
+        // Safety: live bed.
+        assert_eq!(
+            unsafe { gb_bed_deposit(b, deposited) },
+            granbed_ffi::status::GbStatus::Ok
+        );
+        // Safety: GbMetrics is plain numbers; zeroed is a valid value.
+        let mut m = unsafe { core::mem::zeroed::<GbMetrics>() };
+        // Safety: live bed and locals.
+        let s = unsafe { gb_bed_measure(b, &gb_metrics_def_default(), &mut m) };
+        assert_eq!(s, granbed_ffi::status::GbStatus::Ok);
+        assert!(
+            m.h_min.is_finite() && m.h_min >= 0.0,
+            "{deposited}: h_min {}",
+            m.h_min
+        );
+        assert!(m.h_min <= m.h_mean && m.h_mean <= m.h_max);
+        if deposited == 300 {
+            assert_eq!(m.band_valid, 1, "a 300-disk walled bed has a density band");
+            assert!(m.rho > 0.3 && m.rho < 0.95, "rho {}", m.rho);
+        }
+    }
+}
+
+/// Fuzz finding F1: an empty floor bed reported h_max = -inf, below h_min = 0.
+#[test]
+fn f1_empty_floor_bed_h_max_is_the_floor() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    let mut d = gb_bed_def_default();
+    d.bottom = GbBottom::Floor as u32;
+    let (_m, b) = granbed_fuzz::init(&d, 10).unwrap();
+    // Safety: GbMetrics is plain numbers; zeroed is a valid value.
+    let mut m = unsafe { core::mem::zeroed::<GbMetrics>() };
+    // Safety: live bed and locals.
+    let s = unsafe { gb_bed_measure(b, &gb_metrics_def_default(), &mut m) };
+    assert_eq!(s, granbed_ffi::status::GbStatus::Ok);
+    assert_eq!((m.h_min, m.h_mean, m.h_max), (0.0, 0.0, 0.0));
+}
+
+/// Fuzz finding F3: a forged snapshot (checksum put right) whose last disk has r = 1e300 was
+/// accepted; every neighbourhood query around that disk then scanned a box of its size, and
+/// the invariant check and the metrics hung. Now refused: radii must lie in the definition's
+/// range and the base row must be where init puts it.
+#[test]
+fn f3_forged_snapshot_with_a_huge_radius_is_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::snapshot::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.width = 8.0;
+    let (_m, b) = granbed_fuzz::init(&d, 8 + 30).unwrap();
+    // Safety: live bed.
+    assert_eq!(unsafe { gb_bed_deposit(b, 30) }, GbStatus::Ok);
+    let good = granbed_fuzz::save(b);
+    let n = good.len();
+    let forge = |at: usize, v: f64| {
+        let mut s = good.clone();
+        s[at..at + 8].copy_from_slice(&v.to_le_bytes());
+        granbed_fuzz::fix_checksum(&mut s);
+        s
+    };
+    // The last disk's r, then its x, then a base disk's y, each forged.
+    let last_r = n - 8 - 8;
+    let first_base = n - 8 - 38 * 24;
+    for (at, v) in [
+        (last_r, 1e300),
+        (last_r, 0.49),
+        (last_r, 0.51),
+        (last_r - 16, -1e-9),
+        (first_base + 8, 1e-3),
+        (first_base, 0.25),
+    ] {
+        let s = forge(at, v);
+        let mut need = 77;
+        // Safety: live slice and local.
+        let r = unsafe { gb_bed_snapshot_restore_size(s.as_ptr().cast(), s.len(), 0, &mut need) };
+        assert_eq!((r, need), (GbStatus::BadSnapshot, 77), "forged {v} at {at}");
+    }
+    // The unforged bytes, checksum recomputed, still restore.
+    let mut s = good.clone();
+    granbed_fuzz::fix_checksum(&mut s);
+    assert_eq!(s, good);
+    assert!(granbed_fuzz::restore_fresh(&s, 0).is_some());
+}
