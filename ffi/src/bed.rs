@@ -214,6 +214,16 @@ unsafe fn header(bed: *const GbBed) -> Result<Header, GbStatus> {
     Ok(h)
 }
 
+/// The header agrees with the state record: same capacity, and exactly the grid words of the
+/// state's grid. (The header check alone misses a grid-word count that is off by one when the
+/// block's rounding to `BED_ALIGN` hides it: fuzz finding F4, docs/reliability.md.)
+fn consistent(state: &BedState, h: &Header) -> bool {
+    let g = state.grid_dims();
+    state.capacity() == h.capacity
+        && kernel::grid::GridDims::words(g.ncol, g.nrow) == h.grid_words
+        && state.len() <= state.capacity()
+}
+
 /// A shared view of a checked bed, and the byte range the block covers.
 ///
 /// # Safety
@@ -234,7 +244,7 @@ pub(crate) unsafe fn view<'a>(bed: *const GbBed) -> Result<(BedRef<'a>, Span), G
             core::slice::from_raw_parts(base.add(h.grid_off).cast::<u32>(), h.grid_words),
         )
     };
-    if state.capacity() != h.capacity {
+    if !consistent(state, &h) {
         return Err(GbStatus::NotInitialized);
     }
     let r = BedRef::new(state, disks, next, grid).map_err(|_| GbStatus::NotInitialized)?;
@@ -259,7 +269,7 @@ unsafe fn view_mut<'a>(bed: *mut GbBed) -> Result<(BedMut<'a>, Span), GbStatus> 
             core::slice::from_raw_parts_mut(base.add(h.grid_off).cast::<u32>(), h.grid_words),
         )
     };
-    if state.capacity() != h.capacity {
+    if !consistent(state, &h) {
         return Err(GbStatus::NotInitialized);
     }
     let m = BedMut::attach(state, disks, next, grid).map_err(|_| GbStatus::NotInitialized)?;
