@@ -169,3 +169,40 @@ fn f3_forged_snapshot_with_a_huge_radius_is_refused() {
     assert_eq!(s, good);
     assert!(granbed_fuzz::restore_fresh(&s, 0).is_some());
 }
+
+/// Fuzz finding F4: one more grid word in a bed's header went unnoticed whenever the block's
+/// rounding to 8 bytes absorbed it (the header was only checked against itself). The header must
+/// now agree with the state's grid exactly; every single-word change is refused.
+#[test]
+fn f4_header_grid_words_off_by_one_is_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::status::GbStatus;
+    // The header: magic, kind, format, reserved (u32 each), then bytes, capacity, grid_words.
+    const GRID_WORDS_AT: usize = 16 + 2 * core::mem::size_of::<usize>();
+    for extra in 0..8 {
+        let mut d = gb_bed_def_default();
+        d.width = 6.0;
+        d.grid_rows = 3 + extra;
+        // Odd and even capacities: the block end is 4 mod 8 when capacity + grid words is odd.
+        let (mut m, b) = granbed_fuzz::init(&d, 6 + 20 + extra as usize % 2).unwrap();
+        let p = m.ptr().cast::<u8>();
+        for delta in [1usize, usize::MAX] {
+            // Safety: the word lies inside the harness's memory, in the bed's header.
+            unsafe {
+                let w = p.add(GRID_WORDS_AT).cast::<usize>();
+                w.write_unaligned(w.read_unaligned().wrapping_add(delta));
+                let mut n = 77;
+                assert_eq!(
+                    gb_bed_len(b, &mut n),
+                    GbStatus::NotInitialized,
+                    "rows {}",
+                    d.grid_rows
+                );
+                assert_eq!(gb_bed_deposit(b, 1), GbStatus::NotInitialized);
+                w.write_unaligned(w.read_unaligned().wrapping_sub(delta));
+                assert_eq!(gb_bed_len(b, &mut n), GbStatus::Ok);
+            }
+        }
+    }
+}
