@@ -101,8 +101,12 @@ impl BedDef {
             return Err(Error::InvalidArgument);
         }
         if self.bottom == Bottom::BaseRow {
+            // Within half the overlap tolerance of one base diameter (validate::OVERLAP_TOL):
+            // the base row closes on itself across the periodic seam, so the gap there is
+            // (n - round(n)) diameters. A tolerance relative to n let a base row overlap itself
+            // at the seam (width 89.999999999: fuzz finding F5, docs/reliability.md).
             let n = self.width / (2.0 * self.base_radius);
-            if (n - libm::round(n)).abs() > 1e-9 * n.max(1.0) {
+            if (n - libm::round(n)).abs() > 0.5 * crate::validate::OVERLAP_TOL {
                 return Err(Error::WidthNotMultiple);
             }
         }
