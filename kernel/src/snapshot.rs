@@ -275,8 +275,13 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     // base row exactly where `BedMut::init` puts it). A radius outside the definition's range
     // would make every neighbourhood query around that disk scan a box of its size: a forged
     // snapshot with r = 1e300 hung the invariant check and the metrics (fuzz finding F3).
+    //
+    // Heights are bounded too: disk i rests on a disk j < i (or the base or the floor), so
+    // -dmax <= y_i <= (i + 1) dmax in any bed granbed builds. A forged disk at y = 1e91 made
+    // every top-down column scan start 2^63 rows up (fuzz finding F6).
     let disks_at = r.at;
     let rb = def.base_radius;
+    let dmax = 2.0 * def.max_radius();
     for i in 0..ndisks {
         let k = Disk {
             x: r.f64()?,
@@ -288,6 +293,8 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
         } else {
             k.x.is_finite()
                 && k.y.is_finite()
+                && k.y >= -dmax
+                && k.y <= (i + 1) as f64 * dmax
                 && k.r >= def.radius
                 && k.r <= def.radius_max.max(def.radius)
                 && k.x >= 0.0
