@@ -5,16 +5,22 @@
 use crate::bed::{GbBed, view};
 use crate::status::GbStatus;
 
+/// Why [`check_bed`] failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CheckError {
+    /// `bed` is not a live bed (the status any reader would return).
+    Status(GbStatus),
+    /// The kernel's check failed (`Error::Invariant` naming what broke).
+    Kernel(kernel::Error),
+}
+
 /// The kernel's whole-bed invariant check (`validate::check_bed`: finite state, disks in the
-/// domain, no overlap beyond the tolerance, grid and counters consistent) on a bed of the C
-/// ABI. `Err(NotInitialized)` etc. when `bed` is not a live bed; `Err(Invariant)` when a check
-/// fails.
+/// domain, no overlap beyond the tolerance, grid and counters consistent) on a bed of the C ABI.
 ///
 /// # Safety
 /// As `gb_bed_len`.
-pub unsafe fn check_bed(bed: *const GbBed) -> Result<(), GbStatus> {
+pub unsafe fn check_bed(bed: *const GbBed) -> Result<(), CheckError> {
     // Safety: forwarded contract.
-    let (b, _) = unsafe { view(bed) }?;
-    kernel::validate::check_bed(&b)?;
-    Ok(())
+    let (b, _) = unsafe { view(bed) }.map_err(CheckError::Status)?;
+    kernel::validate::check_bed(&b).map_err(CheckError::Kernel)
 }

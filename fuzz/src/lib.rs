@@ -180,8 +180,8 @@ pub fn len(b: *const GbBed) -> usize {
 #[track_caller]
 pub fn check_live(b: *const GbBed, what: &str) {
     // Safety: `b` is a live bed the caller owns.
-    if let Err(s) = unsafe { granbed_ffi::fuzzing::check_bed(b) } {
-        panic!("{what}: check_bed failed: {s:?}");
+    if let Err(e) = unsafe { granbed_ffi::fuzzing::check_bed(b) } {
+        panic!("{what}: check_bed failed: {e:?}");
     }
     let n = len(b);
     let mut disks = vec![GbDisk::default(); n];
@@ -542,7 +542,7 @@ pub fn init(def: &GbBedDef, capacity: usize) -> Option<(Mem, *mut GbBed)> {
         assert_eq!(r, GbStatus::Ok, "init after size said OK");
     }
     assert_eq!(len(out), base, "a new bed holds its base row");
-    check_live(out, "after init");
+    check_live(out, &format!("after init of {def:?} capacity {capacity}"));
     Some((m, out))
 }
 

@@ -206,3 +206,77 @@ fn f4_header_grid_words_off_by_one_is_refused() {
         }
     }
 }
+
+/// Runs one input given by `GB_FUZZ_INPUT=<target>:<path>` (debugging aid; no-op without it).
+#[test]
+fn one_input_from_env() {
+    let Ok(spec) = std::env::var("GB_FUZZ_INPUT") else {
+        return;
+    };
+    let (t, p) = spec.split_once(':').expect("<target>:<path>");
+    let b = fs::read(p).expect("read input");
+    match t {
+        "defs" => granbed_fuzz::defs(&b),
+        "sequence" => granbed_fuzz::sequence(&b),
+        "snapshot" => granbed_fuzz::snapshot(&b),
+        _ => panic!("unknown target {t}"),
+    }
+}
+
+/// Fuzz finding F5: width 89.999999999 passed the "whole number of base diameters" check (its
+/// tolerance grew with the number of base disks), and the base row then overlapped itself
+/// across the periodic seam by more than the overlap tolerance. The tolerance is now half the
+/// overlap tolerance of one diameter.
+#[test]
+fn f5_base_row_never_overlaps_itself_at_the_seam() {
+    use granbed_ffi::def::*;
+    use granbed_ffi::status::GbStatus;
+    for (w, ok) in [
+        (89.999_999_999, false),
+        (90.000_000_001, false),
+        (90.0 * (1.0 - 1e-13), true),
+        (90.0, true),
+        (3.0 * 0.1 * 10.0, true),
+    ] {
+        let mut d = gb_bed_def_default();
+        d.width = w;
+        let mut n = 0;
+        // Safety: live locals.
+        let s = unsafe { gb_bed_def_base_count(&d, &mut n) };
+        if ok {
+            assert_eq!(s, GbStatus::Ok, "width {w}");
+            // init checks the fresh bed with check_bed.
+            let (_m, b) = granbed_fuzz::init(&d, n + 10).unwrap();
+            granbed_fuzz::check_live(b, "base row");
+        } else {
+            assert_eq!(s, GbStatus::WidthNotMultiple, "width {w}");
+        }
+    }
+}
+
+/// Fuzz finding F6: a forged snapshot with a disk at y = 1e91 was accepted, and every top-down
+/// column scan then started 2^63 rows up (a hang in deposition and the metrics). Heights are
+/// now bounded by what deposition can build: -dmax <= y_i <= (i + 1) dmax.
+#[test]
+fn f6_forged_snapshot_with_a_sky_high_disk_is_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::snapshot::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.width = 8.0;
+    let (_m, b) = granbed_fuzz::init(&d, 8 + 30).unwrap();
+    // Safety: live bed.
+    assert_eq!(unsafe { gb_bed_deposit(b, 30) }, GbStatus::Ok);
+    let good = granbed_fuzz::save(b);
+    let last_y = good.len() - 8 - 16;
+    for y in [1e91, 1e300, 39.0 * 1.0 + 1e-9, -1.0 - 1e-9] {
+        let mut s = good.clone();
+        s[last_y..last_y + 8].copy_from_slice(&f64::to_le_bytes(y));
+        granbed_fuzz::fix_checksum(&mut s);
+        let mut need = 77;
+        // Safety: live slice and local.
+        let r = unsafe { gb_bed_snapshot_restore_size(s.as_ptr().cast(), s.len(), 0, &mut need) };
+        assert_eq!((r, need), (GbStatus::BadSnapshot, 77), "y = {y}");
+    }
+}
