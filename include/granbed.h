@@ -344,7 +344,8 @@ typedef struct GbMetricsDef {
      */
     double contact_tol;
     /**
-     * Envelope samples per mean diameter for h_mean (default 64; at least 1).
+     * Envelope samples per mean diameter for h_mean (default 64; at least 1). `gb_bed_measure`
+     * refuses more than 2^22 samples across the width (`GB_STATUS_INVALID_ARGUMENT`).
      */
     uint32_t samples_per_d;
     /**

@@ -77,7 +77,8 @@ pub struct GbMetricsDef {
     /// Relative contact tolerance: two disks touch when their centre distance is below
     /// (r_i + r_j)(1 + contact_tol). Dimensionless, in [0, 0.1) (default 1e-6).
     pub contact_tol: f64,
-    /// Envelope samples per mean diameter for h_mean (default 64; at least 1).
+    /// Envelope samples per mean diameter for h_mean (default 64; at least 1). `gb_bed_measure`
+    /// refuses more than 2^22 samples across the width (`GB_STATUS_INVALID_ARGUMENT`).
     pub samples_per_d: u32,
     /// Band of the solid fraction, a `GbBand` value (default `GB_BAND_STANDARD`).
     pub band: u32,

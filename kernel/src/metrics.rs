@@ -47,7 +47,8 @@ pub struct MetricsDef {
     pub contact_tol: f64,
     /// Band of the solid fraction (default [`Band::Standard`]).
     pub band: Band,
-    /// Envelope samples per mean diameter for h_mean (default 64, at least 1).
+    /// Envelope samples per mean diameter for h_mean (default 64, at least 1; at most
+    /// [`MAX_ENVELOPE_SAMPLES`] across the width).
     pub samples_per_d: u32,
 }
 
@@ -358,6 +359,10 @@ fn envelope_min(bed: &BedRef<'_>, h0: f64) -> f64 {
     h
 }
 
+/// Most envelope samples [`measure`] takes across the width (`samples_per_d` times the width in
+/// mean diameters); more is `Error::InvalidArgument`.
+pub const MAX_ENVELOPE_SAMPLES: usize = 1 << 22;
+
 /// Computes every metric of the bed.
 #[cfg(feature = "metrics")]
 pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
@@ -375,7 +380,13 @@ pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
     let dmean = bdef.mean_diameter();
 
     // Envelope: mean by the midpoint rule, minimum exactly.
-    let ns = libm::ceil(width / dmean * def.samples_per_d as f64).max(1.0) as usize;
+    // Bounded: the count grows as width / d_mean, and radii down to 1e-227 made it ~1e228
+    // (an endless loop: fuzz finding F7, docs/reliability.md).
+    let ns = libm::ceil(width / dmean * def.samples_per_d as f64).max(1.0);
+    if ns > MAX_ENVELOPE_SAMPLES as f64 {
+        return Err(Error::InvalidArgument);
+    }
+    let ns = ns as usize;
     let mut sum = 0.0;
     let mut hs_min = f64::INFINITY;
     for s in 0..ns {
