@@ -383,8 +383,12 @@ pub fn read_all(b: *const GbBed, mdef: &GbMetricsDef, what: &str) {
             assert_eq!(m.deposited, 0xDEAD, "{what}: metrics written on failure");
             let mut count = 77;
             let s2 = gb_bed_contacts(b, mdef, null_mut(), 0, &mut count);
-            assert_eq!(s2, s, "{what}: contacts and measure refuse alike");
-            assert_eq!(count, 77);
+            // The contact list does not sample the envelope, so only measure refuses a bed
+            // that would need more than MAX_ENVELOPE_SAMPLES samples.
+            if !(s == GbStatus::InvalidArgument && s2 == GbStatus::Ok) {
+                assert_eq!(s2, s, "{what}: contacts and measure refuse alike");
+                assert_eq!(count, 77);
+            }
         }
         // Disks: too small a buffer writes nothing.
         if n > 0 {

@@ -280,3 +280,43 @@ fn f6_forged_snapshot_with_a_sky_high_disk_is_refused() {
         assert_eq!((r, need), (GbStatus::BadSnapshot, 77), "y = {y}");
     }
 }
+
+/// Fuzz finding F7: deposited radii of 1e-227 made `gb_bed_measure` take width / d_mean x
+/// samples_per_d ~ 1e228 envelope samples (an endless loop). More than 2^22 samples is now
+/// refused with GB_STATUS_INVALID_ARGUMENT; the contact list, which does not sample, still works.
+#[test]
+fn f7_measure_refuses_an_endless_envelope() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.radius = f64::MIN_POSITIVE;
+    d.radius_max = 1e-227;
+    let (_m, b) = granbed_fuzz::init(&d, 32 + 10).unwrap();
+    // Safety: live bed and locals throughout.
+    unsafe {
+        assert_eq!(gb_bed_deposit(b, 10), GbStatus::Ok);
+        let mut m = core::mem::zeroed::<GbMetrics>();
+        let s = gb_bed_measure(b, &gb_metrics_def_default(), &mut m);
+        assert_eq!(s, GbStatus::InvalidArgument);
+        let mut n = 0;
+        assert_eq!(
+            gb_bed_contacts(
+                b,
+                &gb_metrics_def_default(),
+                core::ptr::null_mut(),
+                0,
+                &mut n
+            ),
+            GbStatus::Ok
+        );
+        // The default bed with an absurd samples_per_d is refused too, a sane one measured.
+        let (_m2, b2) = granbed_fuzz::init(&gb_bed_def_default(), 32 + 10).unwrap();
+        let mut md = gb_metrics_def_default();
+        md.samples_per_d = u32::MAX;
+        assert_eq!(gb_bed_measure(b2, &md, &mut m), GbStatus::InvalidArgument);
+        md.samples_per_d = 1 << 17; // 32 diameters x 2^17 = 2^22 samples: the limit
+        assert_eq!(gb_bed_measure(b2, &md, &mut m), GbStatus::Ok);
+    }
+}
