@@ -10,6 +10,7 @@
 use crate::bed::*;
 use crate::def::*;
 use crate::metrics::*;
+use crate::snapshot::*;
 use crate::status::*;
 use core::ffi::{CStr, c_void};
 use core::ptr::{null, null_mut};
@@ -682,4 +683,170 @@ fn a_bed_is_plain_data() {
     assert_eq!(unsafe { gb_bed_deposit(b, N / 2) }, GbStatus::Ok);
     assert_eq!(hash(b), hash(c), "same bed, same continuation");
     assert_eq!(hash(b), kernel_reference(N).0);
+}
+
+/// A snapshot of the bed, checked for its size.
+fn save_bed(b: *const GbBed) -> Vec<u8> {
+    let mut n = 0;
+    // Safety: live bed and locals; `buf` holds `n` bytes.
+    unsafe {
+        assert_eq!(gb_bed_snapshot_size(b, &mut n), GbStatus::Ok);
+        let mut buf = vec![0u8; n];
+        let mut w = 0;
+        assert_eq!(
+            gb_bed_snapshot_save(b, buf.as_mut_ptr().cast(), n, &mut w),
+            GbStatus::Ok
+        );
+        assert_eq!(w, n);
+        buf
+    }
+}
+
+#[test]
+fn snapshots_restore_into_fresh_memory_and_continue_bit_for_bit() {
+    let d = def();
+    let cap = base(&d) + N;
+    let (m, b) = bed(N / 3);
+    let h = hash(b);
+    let snap = save_bed(b);
+    let before = m.bytes();
+    assert_eq!(hash(b), h, "save changed the bed");
+    assert_eq!(m.bytes(), before);
+    // Safety: live slices, locals and memory the test owns throughout.
+    unsafe {
+        let mut bytes = 0;
+        assert_eq!(
+            gb_bed_snapshot_restore_size(snap.as_ptr().cast(), snap.len(), 0, &mut bytes),
+            GbStatus::Ok
+        );
+        assert_eq!(bytes, size(&d, cap), "saved capacity, same block");
+        let mut fresh = Mem::new(bytes);
+        let mut r = null_mut();
+        let s = gb_bed_snapshot_restore(
+            fresh.ptr(),
+            bytes,
+            snap.as_ptr().cast(),
+            snap.len(),
+            0,
+            &mut r,
+        );
+        assert_eq!(s, GbStatus::Ok);
+        assert_eq!(r.cast::<c_void>(), fresh.ptr());
+        assert_eq!(hash(r), h);
+        assert_eq!(gb_bed_deposit(r, N - N / 3), GbStatus::Ok);
+        assert_eq!(hash(r), kernel_reference(N).0, "restored run continues bit for bit");
+        // A larger capacity continues the same way.
+        assert_eq!(
+            gb_bed_snapshot_restore_size(snap.as_ptr().cast(), snap.len(), cap + 7, &mut bytes),
+            GbStatus::Ok
+        );
+        let mut big = Mem::new(bytes);
+        let s = gb_bed_snapshot_restore(
+            big.ptr(),
+            bytes,
+            snap.as_ptr().cast(),
+            snap.len(),
+            cap + 7,
+            &mut r,
+        );
+        assert_eq!(s, GbStatus::Ok);
+        assert_eq!(gb_bed_deposit(r, N - N / 3), GbStatus::Ok);
+        assert_eq!(hash(r), kernel_reference(N).0);
+        assert_eq!(gb_bed_deposit(r, 7), GbStatus::Ok);
+    }
+}
+
+#[test]
+fn bad_snapshots_are_refused_and_the_target_is_untouched() {
+    let d = def();
+    let (_m, b) = bed(N / 2);
+    let snap = save_bed(b);
+    let (mut live, lb) = bed(N / 4);
+    let (h, before) = (hash(lb), live.bytes());
+    let mut sentinel = 0x77usize as *mut GbBed;
+    let cases: Vec<(Vec<u8>, usize, GbStatus)> = vec![
+        (snap[..snap.len() - 1].to_vec(), 0, GbStatus::BadSnapshot),
+        (snap[..0].to_vec(), 0, GbStatus::BadSnapshot),
+        (
+            {
+                let mut c = snap.clone();
+                c[snap.len() / 2] ^= 4;
+                c
+            },
+            0,
+            GbStatus::BadSnapshot,
+        ),
+        (
+            {
+                let mut c = snap.clone();
+                c[8] = 2; // version
+                c
+            },
+            0,
+            GbStatus::BadSnapshot,
+        ),
+        (snap.clone(), base(&d) + N / 2 - 1, GbStatus::CapacityExceeded),
+        (snap.clone(), usize::MAX, GbStatus::InvalidArgument),
+    ];
+    for (bytes, cap, want) in &cases {
+        let mut n = 77;
+        // Safety: live slices, locals and memory the test owns.
+        unsafe {
+            assert_eq!(
+                gb_bed_snapshot_restore_size(bytes.as_ptr().cast(), bytes.len(), *cap, &mut n),
+                *want
+            );
+            let s = gb_bed_snapshot_restore(
+                live.ptr(),
+                live.0.len() * 8,
+                bytes.as_ptr().cast(),
+                bytes.len(),
+                *cap,
+                &mut sentinel,
+            );
+            assert_eq!(s, *want);
+        }
+        assert_eq!(n, 77);
+        assert_eq!(sentinel, 0x77usize as *mut GbBed);
+        assert_eq!((hash(lb), live.bytes()), (h, before.clone()), "target touched");
+    }
+    // Safety: NULLs and short buffers are refused before anything is read or written.
+    unsafe {
+        let mut n = 77;
+        assert_eq!(gb_bed_snapshot_size(null(), &mut n), GbStatus::NullArgument);
+        assert_eq!(gb_bed_snapshot_size(b, null_mut()), GbStatus::NullArgument);
+        assert_eq!(
+            gb_bed_snapshot_save(b, null_mut(), 0, &mut n),
+            GbStatus::BufferTooSmall
+        );
+        let mut small = vec![0u8; snap.len() - 1];
+        assert_eq!(
+            gb_bed_snapshot_save(b, small.as_mut_ptr().cast(), small.len(), &mut n),
+            GbStatus::BufferTooSmall
+        );
+        assert!(small.iter().all(|&x| x == 0) && n == 77);
+        assert_eq!(
+            gb_bed_snapshot_restore_size(null(), 10, 0, &mut n),
+            GbStatus::NullArgument
+        );
+        let s = gb_bed_snapshot_restore(
+            live.ptr().cast::<u8>().add(4).cast(),
+            1000,
+            snap.as_ptr().cast(),
+            snap.len(),
+            0,
+            &mut sentinel,
+        );
+        assert_eq!(s, GbStatus::Misaligned);
+        let s = gb_bed_snapshot_restore(
+            live.ptr(),
+            16,
+            snap.as_ptr().cast(),
+            snap.len(),
+            0,
+            &mut sentinel,
+        );
+        assert_eq!(s, GbStatus::BufferTooSmall);
+    }
+    assert_eq!((hash(lb), live.bytes()), (h, before));
 }
