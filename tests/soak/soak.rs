@@ -29,12 +29,19 @@ struct Storage {
 }
 
 impl Storage {
+    /// Every page written once here (a non-zero fill: zeroed allocations are mapped lazily),
+    /// so the resident set is the whole storage from the start and cannot grow with the bed.
     fn new(def: &BedDef, layout: &Layout) -> Storage {
+        let fill = Disk {
+            x: f64::NAN,
+            y: f64::NAN,
+            r: f64::NAN,
+        };
         Storage {
             st: BedState::new(def, layout).expect("state"),
-            disks: vec![Disk::ZERO; layout.capacity],
-            next: vec![0; layout.capacity],
-            grid: vec![0; layout.grid_words],
+            disks: std::hint::black_box(vec![fill; layout.capacity]),
+            next: std::hint::black_box(vec![u32::MAX; layout.capacity]),
+            grid: std::hint::black_box(vec![u32::MAX; layout.grid_words]),
         }
     }
     fn bed(&self) -> BedRef<'_> {
@@ -112,12 +119,14 @@ fn main() {
         let probe = Storage::new(&def, &layout);
         // The largest snapshot this run takes, sized once.
         let n = snapshot::size(&probe.bed()) + 24 * disks + 24 * def.base_count();
-        vec![0u8; n]
+        std::hint::black_box(vec![0xEEu8; n])
     };
     let mut snap = full;
     let fa = a.footprint();
     let fb = b.footprint();
     let snap_at = snap.as_ptr() as usize;
+    let rss_start = vm_hwm_kib().unwrap_or(0);
+    println!("resident after allocating everything: {rss_start} KiB");
 
     let (mut done, mut chunks, mut checks, mut round_trips) = (0usize, 0usize, 0usize, 0usize);
     let mut check_time = 0.0f64;
@@ -187,10 +196,11 @@ fn main() {
         "metrics: rho {:.6} z {:.6} contacts {} h_mean {:.3} event_cap {}",
         m.rho, m.z, m.contacts, m.h_mean, c.event_cap
     );
+    let rss_end = vm_hwm_kib().unwrap_or(0);
     println!(
-        "memory: bed storage {} bytes x 2, snapshot buffer {} bytes, peak RSS {} KiB",
+        "memory: bed storage {} bytes x 2, snapshot buffer {} bytes, peak RSS {rss_end} KiB \
+         ({rss_start} KiB before the first deposition)",
         layout.total_bytes(),
         snap.len(),
-        vm_hwm_kib().unwrap_or(0)
     );
 }
