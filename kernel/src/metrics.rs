@@ -47,7 +47,8 @@ pub struct MetricsDef {
     pub contact_tol: f64,
     /// Band of the solid fraction (default [`Band::Standard`]).
     pub band: Band,
-    /// Envelope samples per mean diameter for h_mean (default 64, at least 1).
+    /// Envelope samples per mean diameter for h_mean (default 64, at least 1; at most
+    /// [`MAX_ENVELOPE_SAMPLES`] across the width).
     pub samples_per_d: u32,
 }
 
@@ -320,9 +321,13 @@ fn envelope_min(bed: &BedRef<'_>, h0: f64) -> f64 {
     };
     let inside = |x: f64| st.grid_dims().periodic || (0.0..=def.width).contains(&x);
     let g = bed.grid();
+    // An arc ending on a wall has nothing past it: only interior arc ends are candidates (a
+    // walled bed otherwise reported h_min = -inf at x = 0 and x = width, so no density band:
+    // fuzz finding F2, docs/reliability.md).
+    let interior = |x: f64| st.grid_dims().periodic || (x > 0.0 && x < def.width);
     for (k, d) in disks.iter().enumerate() {
         for x in [d.x - d.r, d.x + d.r] {
-            if inside(x) {
+            if interior(x) {
                 // Just past the end of arc k the envelope is the highest of the other arcs.
                 h = h.min(envelope_at(bed, xmap(x), k));
             }
@@ -354,6 +359,10 @@ fn envelope_min(bed: &BedRef<'_>, h0: f64) -> f64 {
     h
 }
 
+/// Most envelope samples [`measure`] takes across the width (`samples_per_d` times the width in
+/// mean diameters); more is `Error::InvalidArgument`.
+pub const MAX_ENVELOPE_SAMPLES: usize = 1 << 22;
+
 /// Computes every metric of the bed.
 #[cfg(feature = "metrics")]
 pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
@@ -371,7 +380,13 @@ pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
     let dmean = bdef.mean_diameter();
 
     // Envelope: mean by the midpoint rule, minimum exactly.
-    let ns = libm::ceil(width / dmean * def.samples_per_d as f64).max(1.0) as usize;
+    // Bounded: the count grows as width / d_mean, and radii down to 1e-227 made it ~1e228
+    // (an endless loop: fuzz finding F7, docs/reliability.md).
+    let ns = libm::ceil(width / dmean * def.samples_per_d as f64).max(1.0);
+    if ns > MAX_ENVELOPE_SAMPLES as f64 {
+        return Err(Error::InvalidArgument);
+    }
+    let ns = ns as usize;
     let mut sum = 0.0;
     let mut hs_min = f64::INFINITY;
     for s in 0..ns {
@@ -382,10 +397,14 @@ pub fn measure(bed: &BedRef<'_>, def: &MetricsDef) -> Result<Metrics, Error> {
     }
     let h_mean = sum / ns as f64;
     let h_min = envelope_min(bed, hs_min);
-    let h_max = disks
-        .iter()
-        .map(|d| d.y + d.r)
-        .fold(f64::NEG_INFINITY, f64::max);
+    // The floor counts as height 0, as in the envelope (an empty floor bed has h_max = 0, not
+    // -inf below h_min = 0: fuzz finding F1, docs/reliability.md).
+    let h_floor = if bdef.bottom == crate::def::Bottom::Floor {
+        0.0
+    } else {
+        f64::NEG_INFINITY
+    };
+    let h_max = disks.iter().map(|d| d.y + d.r).fold(h_floor, f64::max);
 
     let y0 = dmean;
     let y1 = match def.band {

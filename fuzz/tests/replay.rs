@@ -1,0 +1,322 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Replays the saved fuzz inputs on stable, without libFuzzer: every file of `corpus/<target>/`
+//! and `regressions/<target>/` through the same property function the fuzz target runs
+//! (fuzz/src/lib.rs). A regression input is named after its finding (docs/reliability.md).
+//!
+//! `cargo test --release --manifest-path fuzz/Cargo.toml`
+
+use std::fs;
+use std::path::PathBuf;
+
+fn inputs(dir: &str, target: &str) -> Vec<(PathBuf, Vec<u8>)> {
+    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(dir)
+        .join(target);
+    let mut v: Vec<(PathBuf, Vec<u8>)> = match fs::read_dir(&d) {
+        Ok(rd) => rd
+            .map(|e| e.expect("dir entry").path())
+            .filter(|p| p.is_file())
+            .map(|p| {
+                let b = fs::read(&p).expect("read input");
+                (p, b)
+            })
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    v.sort();
+    v
+}
+
+fn replay(target: &str, f: fn(&[u8])) {
+    let corpus = inputs("corpus", target);
+    assert!(
+        !corpus.is_empty(),
+        "fuzz/corpus/{target} is empty: the seed corpus is committed"
+    );
+    let regressions = inputs("regressions", target);
+    for (p, b) in corpus.iter().chain(&regressions) {
+        eprintln!("replay {}", p.display());
+        f(b);
+    }
+    eprintln!(
+        "{target}: {} corpus inputs, {} regressions",
+        corpus.len(),
+        regressions.len()
+    );
+}
+
+#[test]
+fn replay_defs() {
+    replay("defs", granbed_fuzz::defs);
+}
+
+#[test]
+fn replay_sequence() {
+    replay("sequence", granbed_fuzz::sequence);
+}
+
+#[test]
+fn replay_snapshot() {
+    replay("snapshot", granbed_fuzz::snapshot);
+}
+
+/// The empty input and a few fixed ones run every target's setup path.
+#[test]
+fn trivial_inputs() {
+    for b in [&[][..], &[0u8; 64][..], &[0xFFu8; 64][..], b"granbed"] {
+        granbed_fuzz::defs(b);
+        granbed_fuzz::sequence(b);
+        granbed_fuzz::snapshot(b);
+    }
+}
+
+/// Fuzz finding F2: a walled bed with a base row reported h_min = -inf (the arc ends on the
+/// walls were treated as interior), hence no density band and rho = NaN.
+#[test]
+fn f2_walled_bed_envelope_minimum_is_finite() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    for deposited in [0, 1, 50, 300] {
+        let mut d = gb_bed_def_default();
+        d.width = 16.0;
+        d.lateral = GbLateral::Walls as u32;
+        d.seed = 4;
+        let (_m, b) = granbed_fuzz::init(&d, 16 + 300).unwrap();
+        // Safety: live bed.
+        assert_eq!(
+            unsafe { gb_bed_deposit(b, deposited) },
+            granbed_ffi::status::GbStatus::Ok
+        );
+        // Safety: GbMetrics is plain numbers; zeroed is a valid value.
+        let mut m = unsafe { core::mem::zeroed::<GbMetrics>() };
+        // Safety: live bed and locals.
+        let s = unsafe { gb_bed_measure(b, &gb_metrics_def_default(), &mut m) };
+        assert_eq!(s, granbed_ffi::status::GbStatus::Ok);
+        assert!(
+            m.h_min.is_finite() && m.h_min >= 0.0,
+            "{deposited}: h_min {}",
+            m.h_min
+        );
+        assert!(m.h_min <= m.h_mean && m.h_mean <= m.h_max);
+        if deposited == 300 {
+            assert_eq!(m.band_valid, 1, "a 300-disk walled bed has a density band");
+            assert!(m.rho > 0.3 && m.rho < 0.95, "rho {}", m.rho);
+        }
+    }
+}
+
+/// Fuzz finding F1: an empty floor bed reported h_max = -inf, below h_min = 0.
+#[test]
+fn f1_empty_floor_bed_h_max_is_the_floor() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    let mut d = gb_bed_def_default();
+    d.bottom = GbBottom::Floor as u32;
+    let (_m, b) = granbed_fuzz::init(&d, 10).unwrap();
+    // Safety: GbMetrics is plain numbers; zeroed is a valid value.
+    let mut m = unsafe { core::mem::zeroed::<GbMetrics>() };
+    // Safety: live bed and locals.
+    let s = unsafe { gb_bed_measure(b, &gb_metrics_def_default(), &mut m) };
+    assert_eq!(s, granbed_ffi::status::GbStatus::Ok);
+    assert_eq!((m.h_min, m.h_mean, m.h_max), (0.0, 0.0, 0.0));
+}
+
+/// Fuzz finding F3: a forged snapshot (checksum put right) whose last disk has r = 1e300 was
+/// accepted; every neighbourhood query around that disk then scanned a box of its size, and
+/// the invariant check and the metrics hung. Now refused: radii must lie in the definition's
+/// range and the base row must be where init puts it.
+#[test]
+fn f3_forged_snapshot_with_a_huge_radius_is_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::snapshot::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.width = 8.0;
+    let (_m, b) = granbed_fuzz::init(&d, 8 + 30).unwrap();
+    // Safety: live bed.
+    assert_eq!(unsafe { gb_bed_deposit(b, 30) }, GbStatus::Ok);
+    let good = granbed_fuzz::save(b);
+    let n = good.len();
+    let forge = |at: usize, v: f64| {
+        let mut s = good.clone();
+        s[at..at + 8].copy_from_slice(&v.to_le_bytes());
+        granbed_fuzz::fix_checksum(&mut s);
+        s
+    };
+    // The last disk's r, then its x, then a base disk's y, each forged.
+    let last_r = n - 8 - 8;
+    let first_base = n - 8 - 38 * 24;
+    for (at, v) in [
+        (last_r, 1e300),
+        (last_r, 0.49),
+        (last_r, 0.51),
+        (last_r - 16, -1e-9),
+        (first_base + 8, 1e-3),
+        (first_base, 0.25),
+    ] {
+        let s = forge(at, v);
+        let mut need = 77;
+        // Safety: live slice and local.
+        let r = unsafe { gb_bed_snapshot_restore_size(s.as_ptr().cast(), s.len(), 0, &mut need) };
+        assert_eq!((r, need), (GbStatus::BadSnapshot, 77), "forged {v} at {at}");
+    }
+    // The unforged bytes, checksum recomputed, still restore.
+    let mut s = good.clone();
+    granbed_fuzz::fix_checksum(&mut s);
+    assert_eq!(s, good);
+    assert!(granbed_fuzz::restore_fresh(&s, 0).is_some());
+}
+
+/// Fuzz finding F4: one more grid word in a bed's header went unnoticed whenever the block's
+/// rounding to 8 bytes absorbed it (the header was only checked against itself). The header must
+/// now agree with the state's grid exactly; every single-word change is refused.
+#[test]
+fn f4_header_grid_words_off_by_one_is_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::status::GbStatus;
+    // The header: magic, kind, format, reserved (u32 each), then bytes, capacity, grid_words.
+    const GRID_WORDS_AT: usize = 16 + 2 * core::mem::size_of::<usize>();
+    for extra in 0..8 {
+        let mut d = gb_bed_def_default();
+        d.width = 6.0;
+        d.grid_rows = 3 + extra;
+        // Odd and even capacities: the block end is 4 mod 8 when capacity + grid words is odd.
+        let (mut m, b) = granbed_fuzz::init(&d, 6 + 20 + extra as usize % 2).unwrap();
+        let p = m.ptr().cast::<u8>();
+        for delta in [1usize, usize::MAX] {
+            // Safety: the word lies inside the harness's memory, in the bed's header.
+            unsafe {
+                let w = p.add(GRID_WORDS_AT).cast::<usize>();
+                w.write_unaligned(w.read_unaligned().wrapping_add(delta));
+                let mut n = 77;
+                assert_eq!(
+                    gb_bed_len(b, &mut n),
+                    GbStatus::NotInitialized,
+                    "rows {}",
+                    d.grid_rows
+                );
+                assert_eq!(gb_bed_deposit(b, 1), GbStatus::NotInitialized);
+                w.write_unaligned(w.read_unaligned().wrapping_sub(delta));
+                assert_eq!(gb_bed_len(b, &mut n), GbStatus::Ok);
+            }
+        }
+    }
+}
+
+/// Runs one input given by `GB_FUZZ_INPUT=<target>:<path>` (debugging aid; no-op without it).
+#[test]
+fn one_input_from_env() {
+    let Ok(spec) = std::env::var("GB_FUZZ_INPUT") else {
+        return;
+    };
+    let (t, p) = spec.split_once(':').expect("<target>:<path>");
+    let b = fs::read(p).expect("read input");
+    match t {
+        "defs" => granbed_fuzz::defs(&b),
+        "sequence" => granbed_fuzz::sequence(&b),
+        "snapshot" => granbed_fuzz::snapshot(&b),
+        _ => panic!("unknown target {t}"),
+    }
+}
+
+/// Fuzz finding F5: width 89.999999999 passed the "whole number of base diameters" check (its
+/// tolerance grew with the number of base disks), and the base row then overlapped itself
+/// across the periodic seam by more than the overlap tolerance. The tolerance is now half the
+/// overlap tolerance of one diameter.
+#[test]
+fn f5_base_row_never_overlaps_itself_at_the_seam() {
+    use granbed_ffi::def::*;
+    use granbed_ffi::status::GbStatus;
+    for (w, ok) in [
+        (89.999_999_999, false),
+        (90.000_000_001, false),
+        (90.0 * (1.0 - 1e-13), true),
+        (90.0, true),
+        (3.0 * 0.1 * 10.0, true),
+    ] {
+        let mut d = gb_bed_def_default();
+        d.width = w;
+        let mut n = 0;
+        // Safety: live locals.
+        let s = unsafe { gb_bed_def_base_count(&d, &mut n) };
+        if ok {
+            assert_eq!(s, GbStatus::Ok, "width {w}");
+            // init checks the fresh bed with check_bed.
+            let (_m, b) = granbed_fuzz::init(&d, n + 10).unwrap();
+            granbed_fuzz::check_live(b, "base row");
+        } else {
+            assert_eq!(s, GbStatus::WidthNotMultiple, "width {w}");
+        }
+    }
+}
+
+/// Fuzz finding F6: a forged snapshot with a disk at y = 1e91 was accepted, and every top-down
+/// column scan then started 2^63 rows up (a hang in deposition and the metrics). Heights are
+/// now bounded by what deposition can build: -dmax <= y_i <= (i + 1) dmax.
+#[test]
+fn f6_forged_snapshot_with_a_sky_high_disk_is_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::snapshot::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.width = 8.0;
+    let (_m, b) = granbed_fuzz::init(&d, 8 + 30).unwrap();
+    // Safety: live bed.
+    assert_eq!(unsafe { gb_bed_deposit(b, 30) }, GbStatus::Ok);
+    let good = granbed_fuzz::save(b);
+    let last_y = good.len() - 8 - 16;
+    for y in [1e91, 1e300, 39.0 * 1.0 + 1e-9, -1.0 - 1e-9] {
+        let mut s = good.clone();
+        s[last_y..last_y + 8].copy_from_slice(&f64::to_le_bytes(y));
+        granbed_fuzz::fix_checksum(&mut s);
+        let mut need = 77;
+        // Safety: live slice and local.
+        let r = unsafe { gb_bed_snapshot_restore_size(s.as_ptr().cast(), s.len(), 0, &mut need) };
+        assert_eq!((r, need), (GbStatus::BadSnapshot, 77), "y = {y}");
+    }
+}
+
+/// Fuzz finding F7: deposited radii of 1e-227 made `gb_bed_measure` take width / d_mean x
+/// samples_per_d ~ 1e228 envelope samples (an endless loop). More than 2^22 samples is now
+/// refused with GB_STATUS_INVALID_ARGUMENT; the contact list, which does not sample, still works.
+#[test]
+fn f7_measure_refuses_an_endless_envelope() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.radius = f64::MIN_POSITIVE;
+    d.radius_max = 1e-227;
+    let (_m, b) = granbed_fuzz::init(&d, 32 + 10).unwrap();
+    // Safety: live bed and locals throughout.
+    unsafe {
+        assert_eq!(gb_bed_deposit(b, 10), GbStatus::Ok);
+        let mut m = core::mem::zeroed::<GbMetrics>();
+        let s = gb_bed_measure(b, &gb_metrics_def_default(), &mut m);
+        assert_eq!(s, GbStatus::InvalidArgument);
+        let mut n = 0;
+        assert_eq!(
+            gb_bed_contacts(
+                b,
+                &gb_metrics_def_default(),
+                core::ptr::null_mut(),
+                0,
+                &mut n
+            ),
+            GbStatus::Ok
+        );
+        // The default bed with an absurd samples_per_d is refused too, a sane one measured.
+        let (_m2, b2) = granbed_fuzz::init(&gb_bed_def_default(), 32 + 10).unwrap();
+        let mut md = gb_metrics_def_default();
+        md.samples_per_d = u32::MAX;
+        assert_eq!(gb_bed_measure(b2, &md, &mut m), GbStatus::InvalidArgument);
+        md.samples_per_d = 1 << 17; // 32 diameters x 2^17 = 2^22 samples: the limit
+        assert_eq!(gb_bed_measure(b2, &md, &mut m), GbStatus::Ok);
+    }
+}
