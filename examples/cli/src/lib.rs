@@ -6,6 +6,8 @@
 //!   `granbed sweep` runs the paper's Fig. 2 sweep (0..90 degrees in 5 degree steps, 30 runs of
 //!   1000 disks on a 32 d wide periodic bed).
 //! - `granbed bed` ([`bed`]): one bed's disks and contacts as CSV, for pictures.
+//! - `granbed paper` ([`paper`]): the paper's whole study: sweeps of every model, figures
+//!   (SVG, PNG), the Fig. 5 beds as VTK ([`vtk`]) and `REPORT.md`; `--full`, `--resume`.
 //!
 //! Bed storage is on the heap ([`heap::HeapBed`]) and lent to the kernel as slices.
 #![forbid(unsafe_code)]
@@ -14,8 +16,10 @@ pub mod bed;
 pub mod error;
 pub mod heap;
 pub mod model;
+pub mod paper;
 pub mod sweep;
 pub mod theta;
+pub mod vtk;
 
 use clap::{Parser, Subcommand};
 pub use error::CliError;
@@ -40,6 +44,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Build one bed and write its disks and contacts as CSV.
     Bed(bed::BedArgs),
+    /// Reproduce the paper's study: sweeps, figures, VTK beds, REPORT.md.
+    Paper(paper::PaperArgs),
 }
 
 /// Runs a parsed command line.
@@ -48,5 +54,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         None => sweep::sweep(&sweep::SweepArgs::default()),
         Some(Command::Sweep(a)) => sweep::sweep(&a),
         Some(Command::Bed(a)) => bed::bed(&a),
+        Some(Command::Paper(a)) => paper::paper(&a),
     }
 }

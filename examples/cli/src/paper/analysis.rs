@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! The study's data read back from the output folder and the quantities derived from it: per
+//! model the runs, the per-angle means, the regime transitions; the picture beds.
+
+use super::beds::{self, BedPicture};
+use super::config::{Experiment, StudyConfig};
+use super::regimes;
+use super::run::runs_path;
+use super::stats::{self, Estimate, RunData, ThetaMean};
+use super::store::read_rows;
+use crate::error::CliError;
+use crate::model::Model;
+use std::path::Path;
+
+/// What a model is called in figures and the report.
+pub fn label(m: Model) -> &'static str {
+    match m {
+        Model::Ca => "CA",
+    }
+}
+
+/// Every model the paper compares, in its order (CA, CD, CA relaxed by CD), by name: the ones
+/// this build does not have are reported as missing.
+pub const PAPER_MODELS: [(&str, &str); 3] =
+    [("ca", "CA"), ("cd", "CD"), ("ca-relax", "CA relaxed by CD")];
+
+/// The model of this build with `name`, if it has one.
+pub fn model_named(name: &str) -> Option<Model> {
+    <Model as clap::ValueEnum>::value_variants()
+        .iter()
+        .copied()
+        .find(|m| m.name() == name)
+}
+
+/// The note put on a figure or report line that needs a model this build lacks.
+pub const CD_MISSING: &str = "CD not available in this build";
+
+/// One model's sweep, analysed.
+#[derive(Clone, Debug)]
+pub struct MethodData {
+    /// The sweep.
+    pub exp: Experiment,
+    /// Runs by angle (ascending), each sorted by run.
+    pub groups: Vec<Vec<RunData>>,
+    /// Means per angle.
+    pub means: Vec<ThetaMean>,
+    /// The three regime transitions (a)/(b), (b)/(c), (c)/(d).
+    pub transitions: [Estimate; 3],
+}
+
+impl MethodData {
+    /// The model.
+    pub fn model(&self) -> Model {
+        self.exp.model
+    }
+
+    /// The per-angle mean at theta_c (exact match).
+    pub fn at(&self, theta_c: f64) -> Option<&ThetaMean> {
+        self.means.iter().find(|m| m.theta_c == theta_c)
+    }
+
+    /// The per-angle mean with theta_c nearest `t`.
+    pub fn nearest_theta(&self, t: f64) -> Option<&ThetaMean> {
+        self.means
+            .iter()
+            .min_by(|a, b| (a.theta_c - t).abs().total_cmp(&(b.theta_c - t).abs()))
+    }
+
+    /// The per-angle mean whose mean rho is nearest `rho`.
+    pub fn nearest_rho(&self, rho: f64) -> Option<&ThetaMean> {
+        self.means
+            .iter()
+            .filter(|m| m.rho.mean.is_finite())
+            .min_by(|a, b| {
+                (a.rho.mean - rho)
+                    .abs()
+                    .total_cmp(&(b.rho.mean - rho).abs())
+            })
+    }
+
+    /// The transition densities as options.
+    pub fn transition_values(&self) -> [Option<f64>; 3] {
+        std::array::from_fn(|i| self.transitions[i].value)
+    }
+}
+
+/// Everything the figures and the report are made from.
+#[derive(Clone, Debug)]
+pub struct Analysis {
+    /// The study.
+    pub cfg: StudyConfig,
+    /// One entry per model of the study, in study order (CA first).
+    pub methods: Vec<MethodData>,
+    /// The Fig. 5 beds, one per model, in study order.
+    pub fig5: Vec<BedPicture>,
+    /// The Fig. 9 histogram: model used, counts per bin, contacts.
+    pub fig9: (Model, Vec<u64>, u64),
+}
+
+impl Analysis {
+    /// The analysed sweep of `model`, if the study has it.
+    pub fn method(&self, model: Model) -> Option<&MethodData> {
+        self.methods.iter().find(|m| m.model() == model)
+    }
+
+    /// The analysed sweep of the model named `name` (`ca`, `cd`, `ca-relax`), if this build
+    /// and study have it.
+    pub fn named(&self, name: &str) -> Option<&MethodData> {
+        model_named(name).and_then(|m| self.method(m))
+    }
+
+    /// The Fig. 5 bed of the model named `name`.
+    pub fn fig5_named(&self, name: &str) -> Option<&BedPicture> {
+        self.fig5.iter().find(|p| p.spec.model.name() == name)
+    }
+}
+
+/// Reads the runs of every experiment from `out` and derives everything; builds the picture
+/// beds.
+pub fn analyse(cfg: &StudyConfig, out: &Path) -> Result<Analysis, CliError> {
+    let mut methods = Vec::new();
+    for e in &cfg.experiments {
+        let rows = read_rows(&runs_path(out, e.model))?;
+        let data: Vec<RunData> = rows
+            .iter()
+            .map(|r| RunData::from_record(e.model, r))
+            .collect();
+        let groups = stats::by_theta(&data);
+        let means = stats::means(&groups);
+        let transitions = regimes::estimate(&groups, cfg.bootstrap, cfg.bootstrap_seed);
+        methods.push(MethodData {
+            exp: e.clone(),
+            groups,
+            means,
+            transitions,
+        });
+    }
+    let mut fig5 = Vec::new();
+    for m in cfg.models() {
+        fig5.push(beds::build(&cfg.fig5.spec(m))?);
+    }
+    // Fig. 9 is a CD bed in the paper; the first of CD, CA that this build has.
+    let m9 = model_named("cd").unwrap_or(Model::Ca);
+    let (h, n) = beds::angle_histogram(&cfg.fig9.spec(m9), cfg.polar_bins)?;
+    Ok(Analysis {
+        cfg: cfg.clone(),
+        methods,
+        fig5,
+        fig9: (m9, h, n),
+    })
+}

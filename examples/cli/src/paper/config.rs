@@ -1,0 +1,251 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! What the study runs: one [`Experiment`] (a theta_c sweep) per [`Model`], the beds of the
+//! pictures (Fig. 5 and Fig. 9), and the analysis options.
+//!
+//! Three sizes ([`Size`]): the built-in default (about ten minutes on a 2-core machine), the
+//! paper's full size (`--full`), and a tiny one for the tests (`--tiny`). Every model of the
+//! build has its sizes in [`experiment`]: a new `Model` variant does not compile until it is
+//! given them here.
+
+use crate::model::{Model, RunSpec};
+use crate::sweep::run_seed;
+
+/// The size of the study.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Size {
+    /// A few angles, two runs, small beds: seconds; for the tests.
+    Tiny,
+    /// The built-in default (about ten minutes on two cores).
+    Default,
+    /// The paper's size: CA 0..90 in 1 degree steps, 30 runs of 1000 disks; CD 40 angles, 10 runs.
+    Full,
+}
+
+impl Size {
+    /// The name written into the report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Size::Tiny => "tiny",
+            Size::Default => "default",
+            Size::Full => "full",
+        }
+    }
+}
+
+/// One theta_c sweep of one model: `runs` beds at every angle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experiment {
+    /// The model of every bed.
+    pub model: Model,
+    /// Critical angles, degrees, ascending.
+    pub thetas: Vec<f64>,
+    /// Beds per angle.
+    pub runs: u32,
+    /// Disks deposited per bed.
+    pub particles: usize,
+    /// Bed width in diameters (the paper: 32 base disks).
+    pub width: f64,
+    /// Base seed: run k uses `seed + k` at every angle (the rule of `granbed sweep`).
+    pub seed: u64,
+}
+
+impl Experiment {
+    /// Every bed of the sweep, sorted by angle and then by run.
+    pub fn jobs(&self) -> Vec<RunSpec> {
+        self.thetas
+            .iter()
+            .flat_map(|&t| {
+                (0..self.runs).map(move |k| RunSpec {
+                    model: self.model,
+                    theta_c: t,
+                    run: k,
+                    seed: run_seed(self.seed, k),
+                    width: self.width,
+                    particles: self.particles,
+                })
+            })
+            .collect()
+    }
+
+    /// The file stem of this experiment's CSV files (`ca`, `cd`, `ca-relax`).
+    pub fn stem(&self) -> &'static str {
+        self.model.name()
+    }
+}
+
+/// One bed to draw or to histogram.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PictureSpec {
+    /// Critical angle, degrees.
+    pub theta_c: f64,
+    /// Disks deposited.
+    pub particles: usize,
+    /// Width in diameters.
+    pub width: f64,
+    /// Seed of the bed (the same drop sequence for every model).
+    pub seed: u64,
+}
+
+impl PictureSpec {
+    /// The run of `model` that builds this bed.
+    pub fn spec(&self, model: Model) -> RunSpec {
+        RunSpec {
+            model,
+            theta_c: self.theta_c,
+            run: 0,
+            seed: self.seed,
+            width: self.width,
+            particles: self.particles,
+        }
+    }
+}
+
+/// The whole study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyConfig {
+    /// Which size this is.
+    pub size: Size,
+    /// One sweep per model of the build, CA first.
+    pub experiments: Vec<Experiment>,
+    /// Fig. 5: the bed drawn by every model (paper: theta_c = 40, 500 disks).
+    pub fig5: PictureSpec,
+    /// Fig. 9: the bed whose contact-angle distribution is drawn (paper: a CD bed at theta_c = 0).
+    pub fig9: PictureSpec,
+    /// Bins of the Fig. 9 histogram over (-90, 90].
+    pub polar_bins: usize,
+    /// Bootstrap resamples for the uncertainties of derived quantities.
+    pub bootstrap: u32,
+    /// Seed of the bootstrap resampling.
+    pub bootstrap_seed: u64,
+    /// PNG pixels per SVG pixel.
+    pub png_scale: f32,
+}
+
+/// Width of the tiny study's beds (60 disks on 10 base disks: a few layers, a density band).
+pub const TINY_WIDTH: f64 = 10.0;
+
+/// The angles `0, step, 2 step, ..., 90`.
+pub fn grid(step: f64) -> Vec<f64> {
+    let n = (90.0 / step).round() as usize;
+    (0..=n).map(|i| (i as f64 * step).min(90.0)).collect()
+}
+
+/// `n` angles evenly spread over [0, 90], both ends included, rounded to 1e-9 degree.
+pub fn spread(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| ((90.0 * i as f64 / (n - 1) as f64) * 1e9).round() / 1e9)
+        .collect()
+}
+
+/// The sweep of `model` at `size`, with base seed `seed`; `None` if the model is not part of
+/// the study.
+pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
+    let (thetas, runs, particles) = match (model, size) {
+        (Model::Ca, Size::Tiny) => (vec![0.0, 45.0, 90.0], 2, 60),
+        (Model::Ca, Size::Default) => (grid(1.0), 30, 1000),
+        (Model::Ca, Size::Full) => (grid(1.0), 30, 1000),
+    };
+    Some(Experiment {
+        model,
+        thetas,
+        runs,
+        particles,
+        width: if size == Size::Tiny { TINY_WIDTH } else { 32.0 },
+        seed,
+    })
+}
+
+impl StudyConfig {
+    /// The study of the given size for every model of this build, base seed `seed`.
+    pub fn new(size: Size, seed: u64) -> StudyConfig {
+        let experiments = <Model as clap::ValueEnum>::value_variants()
+            .iter()
+            .filter_map(|&m| experiment(m, size, seed))
+            .collect();
+        let (fig5, fig9) = match size {
+            Size::Tiny => (
+                PictureSpec {
+                    theta_c: 40.0,
+                    particles: 60,
+                    width: TINY_WIDTH,
+                    seed,
+                },
+                PictureSpec {
+                    theta_c: 0.0,
+                    particles: 60,
+                    width: TINY_WIDTH,
+                    seed,
+                },
+            ),
+            Size::Default | Size::Full => (
+                PictureSpec {
+                    theta_c: 40.0,
+                    particles: 500,
+                    width: 32.0,
+                    seed,
+                },
+                PictureSpec {
+                    theta_c: 0.0,
+                    particles: 1000,
+                    width: 32.0,
+                    seed,
+                },
+            ),
+        };
+        StudyConfig {
+            size,
+            experiments,
+            fig5,
+            fig9,
+            polar_bins: 36,
+            bootstrap: match size {
+                Size::Tiny => 50,
+                _ => 400,
+            },
+            bootstrap_seed: 20_020_731,
+            png_scale: match size {
+                Size::Tiny => 0.5,
+                _ => 1.5,
+            },
+        }
+    }
+
+    /// The sweep of `model`, if the study has one.
+    pub fn experiment(&self, model: Model) -> Option<&Experiment> {
+        self.experiments.iter().find(|e| e.model == model)
+    }
+
+    /// Every model with a sweep in this study.
+    pub fn models(&self) -> Vec<Model> {
+        self.experiments.iter().map(|e| e.model).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grids() {
+        let g = grid(1.0);
+        assert_eq!(g.len(), 91);
+        assert_eq!((g[0], g[90]), (0.0, 90.0));
+        assert_eq!(grid(5.0).len(), 19);
+        let s = spread(40);
+        assert_eq!(s.len(), 40);
+        assert_eq!((s[0], s[39]), (0.0, 90.0));
+        assert!(s.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn full_ca_is_the_papers_sweep() {
+        let e = experiment(Model::Ca, Size::Full, 1).unwrap();
+        assert_eq!(
+            (e.thetas.len(), e.runs, e.particles, e.width),
+            (91, 30, 1000, 32.0)
+        );
+        let jobs = e.jobs();
+        assert_eq!(jobs.len(), 91 * 30);
+        assert_eq!((jobs[31].theta_c, jobs[31].run, jobs[31].seed), (1.0, 1, 2));
+    }
+}

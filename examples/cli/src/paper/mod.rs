@@ -1,0 +1,280 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! `granbed paper`: the paper's study end to end — every sweep, the per-angle means, the
+//! regime transitions, the figures (SVG and PNG), the Fig. 5 beds as VTK, and `REPORT.md`
+//! (paper against granbed). See `docs/paper.md`.
+//!
+//! - [`config`]: what is run (default, `--full`, `--tiny`);
+//! - [`run`] and [`store`]: the runs on every core, appended to CSV as they finish, `--resume`;
+//! - [`stats`], [`regimes`], [`analysis`]: means, bootstrap, transitions;
+//! - [`figures`], [`plot`], [`png`], [`beds`]: the figures;
+//! - [`report`]: the report, `REPORT.md`.
+
+pub mod analysis;
+pub mod beds;
+pub mod config;
+pub mod figures;
+pub mod plot;
+pub mod png;
+pub mod regimes;
+pub mod report;
+pub mod run;
+pub mod stats;
+pub mod store;
+
+use crate::error::CliError;
+use crate::sweep::progress_bar;
+use clap::Parser;
+use config::{Size, StudyConfig};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Flags of `granbed paper`.
+#[derive(Parser, Clone, Debug, PartialEq)]
+#[command(about = "Reproduce the paper's study: sweeps, figures (SVG, PNG), VTK beds, REPORT.md")]
+pub struct PaperArgs {
+    /// The paper's full size (CA: 91 angles x 30 runs x 1000 disks; CD: 40 angles x 10 runs).
+    #[arg(long, conflicts_with = "tiny")]
+    pub full: bool,
+    /// A tiny study (3 angles x 2 runs x 60 disks), for tests.
+    #[arg(long, hide = true)]
+    pub tiny: bool,
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    pub out: PathBuf,
+    /// Continue the study in --out: skip the runs already there, redo a cut last row.
+    #[arg(long)]
+    pub resume: bool,
+    /// Worker threads (default: every core). Results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub threads: Option<u32>,
+    /// Base seed: run k uses seed + k at every angle; the picture beds use this seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+impl PaperArgs {
+    /// The study these flags ask for.
+    pub fn config(&self) -> StudyConfig {
+        let size = if self.full {
+            Size::Full
+        } else if self.tiny {
+            Size::Tiny
+        } else {
+            Size::Default
+        };
+        StudyConfig::new(size, self.seed)
+    }
+}
+
+/// What a whole study wrote.
+#[derive(Clone, Debug, Default)]
+pub struct Outcome {
+    /// The runs.
+    pub runs: run::RunReport,
+    /// Every file written by the analysis.
+    pub files: Vec<PathBuf>,
+    /// Wall seconds of the analysis (figures, pictures, report).
+    pub analysis_s: f64,
+}
+
+fn write_csv(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<PathBuf, CliError> {
+    let err = |e: csv::Error| CliError::runtime(format!("{}: {e}", path.display()));
+    let mut w = csv::Writer::from_path(path).map_err(err)?;
+    w.write_record(header).map_err(err)?;
+    for r in rows {
+        w.write_record(r).map_err(err)?;
+    }
+    w.flush()
+        .map_err(|e| CliError::runtime(format!("{}: {e}", path.display())))?;
+    Ok(path.to_path_buf())
+}
+
+fn strings(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+/// Writes every derived file (means, regimes, histograms, VTK beds, figures, report).
+pub fn write_outputs(
+    a: &analysis::Analysis,
+    out: &Path,
+    wall: &str,
+) -> Result<Vec<PathBuf>, CliError> {
+    let mut files = Vec::new();
+    for d in &a.methods {
+        let p = out.join(format!("means_{}.csv", d.model().name()));
+        let f = std::fs::File::create(&p)
+            .map_err(|e| CliError::runtime(format!("{}: {e}", p.display())))?;
+        stats::write_means(std::io::BufWriter::new(f), d.model(), &d.means)?;
+        files.push(p);
+    }
+    let rows: Vec<Vec<String>> = a.methods.iter().flat_map(report::regime_rows).collect();
+    files.push(write_csv(
+        &out.join("regimes.csv"),
+        &strings(&[
+            "model",
+            "transition",
+            "paper_rho",
+            "rho",
+            "rho_sd",
+            "found",
+            "resamples",
+        ]),
+        &rows,
+    )?);
+    let (m9, h, n) = &a.fig9;
+    let w = 180.0 / h.len() as f64;
+    let rows: Vec<Vec<String>> = h
+        .iter()
+        .enumerate()
+        .map(|(b, &c)| {
+            vec![
+                m9.name().to_string(),
+                format!("{}", -90.0 + b as f64 * w),
+                format!("{}", -90.0 + (b + 1) as f64 * w),
+                c.to_string(),
+                format!("{}", c as f64 / (*n as f64).max(1.0) / w.to_radians()),
+            ]
+        })
+        .collect();
+    files.push(write_csv(
+        &out.join("fig09_histogram.csv"),
+        &strings(&["model", "theta_lo", "theta_hi", "count", "density_per_rad"]),
+        &rows,
+    )?);
+    let mut rows = Vec::new();
+    for t in figures::FIG15_RHO {
+        for d in &a.methods {
+            if let Some(m) = d.nearest_rho(t) {
+                let mut r = vec![
+                    format!("{t}"),
+                    d.model().name().to_string(),
+                    format!("{}", m.theta_c),
+                    format!("{}", m.rho.mean),
+                    format!("{}", m.rho.se),
+                ];
+                for q in 0..8 {
+                    r.push(format!("{}", m.p[q].mean));
+                    r.push(format!("{}", m.p[q].se));
+                }
+                rows.push(r);
+            }
+        }
+    }
+    let mut h = strings(&["target_rho", "model", "theta_c", "rho", "rho_se"]);
+    for q in 0..8 {
+        h.push(format!("p{q}"));
+        h.push(format!("p{q}_se"));
+    }
+    files.push(write_csv(&out.join("fig15_connectivity.csv"), &h, &rows)?);
+    for p in &a.fig5 {
+        let letter = match p.spec.model.name() {
+            "ca" => 'a',
+            "ca-relax" => 'b',
+            _ => 'c',
+        };
+        let path = out.join(format!("fig05{letter}_{}.vtk", p.spec.model.name()));
+        let f = std::fs::File::create(&path)
+            .map_err(|e| CliError::runtime(format!("{}: {e}", path.display())))?;
+        crate::vtk::write_vtk(
+            std::io::BufWriter::new(f),
+            p,
+            &format!(
+                "granbed {} bed theta_c {} particles {} width {} seed {}",
+                p.spec.model.name(),
+                p.spec.theta_c,
+                p.spec.particles,
+                p.spec.width,
+                p.spec.seed
+            ),
+        )
+        .map_err(|e| CliError::runtime(format!("{}: {e}", path.display())))?;
+        files.push(path);
+    }
+    files.extend(figures::all(a, out)?);
+    let rp = out.join("REPORT.md");
+    std::fs::write(&rp, report::report(a, wall))
+        .map_err(|e| CliError::runtime(format!("{}: {e}", rp.display())))?;
+    files.push(rp);
+    Ok(files)
+}
+
+/// Runs the study `cfg` into `out` (missing runs only with `resume`), then writes every
+/// derived file. `pb` shows the progress of the runs.
+pub fn run_paper(
+    cfg: &StudyConfig,
+    out: &Path,
+    resume: bool,
+    threads: Option<usize>,
+    pb: &indicatif::ProgressBar,
+) -> Result<Outcome, CliError> {
+    let runs = run::run_study(cfg, out, resume, threads, pb)?;
+    pb.finish_and_clear();
+    let t0 = std::time::Instant::now();
+    let a = analysis::analyse(cfg, out)?;
+    let per_run: Vec<String> = a
+        .methods
+        .iter()
+        .map(|d| {
+            let s = crate::sweep::Stat::of(d.means.iter().map(|m| m.wall_s.mean));
+            format!(
+                "{}: {:.4} s per bed (mean over angles of the per-angle mean wall_s, one core)",
+                analysis::label(d.model()),
+                s.mean
+            )
+        })
+        .collect();
+    let wall = format!(
+        "This invocation ran {} of {} beds in {:.1} s on {} threads ({} were already done). {}.",
+        runs.ran,
+        runs.planned,
+        runs.wall_s,
+        threads.unwrap_or_else(rayon::current_num_threads),
+        runs.skipped,
+        per_run.join("; ")
+    );
+    let files = write_outputs(&a, out, &wall)?;
+    Ok(Outcome {
+        runs,
+        files,
+        analysis_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The whole `paper` command.
+pub fn paper(a: &PaperArgs) -> Result<(), CliError> {
+    let cfg = a.config();
+    let pb = progress_bar(1000, "paper");
+    let threads = a.threads.map(|t| t as usize);
+    let o = run_paper(&cfg, &a.out, a.resume, threads, &pb)?;
+    let mut so = std::io::stdout().lock();
+    let _ = writeln!(
+        so,
+        "granbed paper ({}): {} beds run in {:.1} s, {} skipped (already in {}), analysis {:.1} s",
+        cfg.size.name(),
+        o.runs.ran,
+        o.runs.wall_s,
+        o.runs.skipped,
+        a.out.display(),
+        o.analysis_s
+    );
+    for (p, b) in &o.runs.dropped {
+        let _ = writeln!(
+            so,
+            "  dropped a cut last row ({b} bytes) of {}",
+            p.display()
+        );
+    }
+    if png::font_family().is_none() {
+        let _ = writeln!(
+            so,
+            "  warning: no font found; the PNGs have no text (the SVGs do)"
+        );
+    }
+    let _ = writeln!(
+        so,
+        "  {} files; see {}",
+        o.files.len(),
+        a.out.join("REPORT.md").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,708 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! `REPORT.md`: every quantitative statement of the paper next to what granbed measured, with
+//! its uncertainty. Every number in the measured column is computed here from the data; the
+//! paper column quotes the paper.
+//!
+//! Uncertainties: "± x" is one standard error of a per-angle mean (30 runs at an angle give a
+//! mean and its standard error), or, for a derived quantity (a crossing, an extremum and where
+//! it is, an interpolated value), one standard deviation of its bootstrap distribution over
+//! runs ([`super::stats::Estimate`]). "θc grid" marks quantities located on the angle grid.
+
+use super::analysis::{Analysis, CD_MISSING, MethodData, label};
+use super::config::Size;
+use super::regimes::{self, TRANSITIONS};
+use super::stats::{Estimate, Point, arg_extreme, interp, points};
+use crate::sweep::Stat;
+use std::fmt::Write as _;
+
+/// One line of the table.
+struct Line {
+    what: String,
+    paper: String,
+    measured: String,
+    comment: String,
+}
+
+fn pm(v: f64, se: f64, d: usize) -> String {
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    if se.is_finite() {
+        format!("{v:.d$} ± {se:.d$}")
+    } else {
+        format!("{v:.d$}")
+    }
+}
+
+fn st(s: &Stat, d: usize) -> String {
+    pm(s.mean, s.se, d)
+}
+
+fn est(e: &Estimate, d: usize) -> String {
+    match e.value {
+        Some(v) => {
+            let mut s = pm(v, e.se, d);
+            if e.found < e.of {
+                let _ = write!(s, " (exists in {}/{} resamples)", e.found, e.of);
+            }
+            s
+        }
+        None => format!("none (in {}/{} resamples)", e.found, e.of),
+    }
+}
+
+/// "Δ = +0.023 (9.2 σ)" for a measured value against the paper's.
+fn delta(v: f64, se: f64, paper: f64, d: usize) -> String {
+    if !v.is_finite() {
+        return String::new();
+    }
+    let x = v - paper;
+    if se.is_finite() && se > 0.0 {
+        format!("Δ = {x:+.d$} ({:.1} σ)", x.abs() / se)
+    } else {
+        format!("Δ = {x:+.d$}")
+    }
+}
+
+/// `s` followed by ". " (nothing if `s` is empty).
+fn dot(s: String) -> String {
+    if s.is_empty() { s } else { s + ". " }
+}
+
+const MODEL_MD: &str = "docs/model.md (\"Findings against the paper\")";
+
+fn curve(pts: &[Point], f: impl Fn(&Point) -> f64) -> Vec<(f64, f64)> {
+    pts.iter().map(|p| (p.theta_c, f(p))).collect()
+}
+
+fn curve_rho(pts: &[Point], f: impl Fn(&Point) -> f64) -> Vec<(f64, f64)> {
+    pts.iter().map(|p| (p.rho, f(p))).collect()
+}
+
+/// The per-angle pairs of two methods at their common angles.
+fn common(p1: &[Point], p2: &[Point]) -> Vec<(Point, Point)> {
+    p1.iter()
+        .filter_map(|a| {
+            p2.iter()
+                .find(|b| b.theta_c == a.theta_c)
+                .map(|b| (a.clone(), b.clone()))
+        })
+        .collect()
+}
+
+/// Writes the report.
+pub fn report(a: &Analysis, wall: &str) -> String {
+    let b = a.cfg.bootstrap;
+    let seed = a.cfg.bootstrap_seed;
+    let ca = a.named("ca");
+    let cd = a.named("cd");
+    let relax = a.named("ca-relax");
+    let mut lines: Vec<Line> = Vec::new();
+    let missing = |what: &str, paper: &str| Line {
+        what: what.into(),
+        paper: paper.into(),
+        measured: "—".into(),
+        comment: CD_MISSING.into(),
+    };
+
+    // --- Limits of the CA model.
+    if let Some(ca) = ca {
+        if let Some(m) = ca.at(90.0) {
+            lines.push(Line {
+                what: "ρ_min: CA at θc = 90° (no restructuring)".into(),
+                paper: "0.3568 ± 0.0001 (Meakin, large beds)".into(),
+                measured: st(&m.rho, 4),
+                comment: format!(
+                    "{}Finite size: at L = 32 and {} disks the band still includes the \
+                     denser first layers over the contiguous base; the bulk value converges to \
+                     0.357–0.362 at 10⁴–10⁵ disks, {MODEL_MD}.",
+                    dot(delta(m.rho.mean, m.rho.se, 0.3568, 4)),
+                    ca.exp.particles
+                ),
+            });
+        }
+        if let Some(m) = ca.at(0.0) {
+            lines.push(Line {
+                what: "ρ_max: CA at θc = 0° (steepest descent, contiguous base)".into(),
+                paper: "0.906 (triangular packing, π/(2√3) = 0.9069)".into(),
+                measured: st(&m.rho, 4),
+                comment: format!(
+                    "{}z = {}: the perfect triangular crystal (conventions.md).",
+                    dot(delta(m.rho.mean, m.rho.se, 0.906, 4)),
+                    st(&m.z, 3)
+                ),
+            });
+        }
+        // Monotonic decrease.
+        let inc = ca
+            .means
+            .windows(2)
+            .filter(|w| {
+                let s = (w[0].rho.se.powi(2) + w[1].rho.se.powi(2)).sqrt();
+                w[1].rho.mean - w[0].rho.mean > 2.0 * s
+            })
+            .count();
+        lines.push(Line {
+            what: "CA ρ decreases monotonously from ρ_max to ρ_min as θc goes 0 → 90°".into(),
+            paper: "monotonous (Fig. 2)".into(),
+            measured: format!(
+                "{inc} of {} steps increase by more than 2 σ",
+                ca.means.len().saturating_sub(1)
+            ),
+            comment: if inc == 0 {
+                "agrees".into()
+            } else {
+                "not monotonous within the noise".into()
+            },
+        });
+        if let Some(m) = ca.nearest_theta(50.0) {
+            lines.push(Line {
+                what: format!("ρ at θc ≈ 50°, CA (θc = {}°)", m.theta_c),
+                paper: "0.45".into(),
+                measured: st(&m.rho, 4),
+                comment: delta(m.rho.mean, m.rho.se, 0.45, 3),
+            });
+        }
+    }
+    match (ca, cd) {
+        (Some(_), Some(cd)) => {
+            if let Some(m) = cd.nearest_theta(50.0) {
+                lines.push(Line {
+                    what: format!("ρ at θc ≈ 50°, CD (θc = {}°)", m.theta_c),
+                    paper: "0.6".into(),
+                    measured: st(&m.rho, 4),
+                    comment: delta(m.rho.mean, m.rho.se, 0.6, 3),
+                });
+            }
+        }
+        _ => lines.push(missing("ρ at θc ≈ 50°, CD", "0.6")),
+    }
+    // Delta rho of CD and CA-relax against CA.
+    for (name, other) in [("CD", cd), ("CA relaxed by CD", relax)] {
+        let (Some(ca), Some(o)) = (ca, other) else {
+            lines.push(missing(
+                &format!("θc of the largest Δρ = ρ({name}) − ρ(CA)"),
+                "≈ 50° (0.45 → 0.6)",
+            ));
+            continue;
+        };
+        let arg = Estimate::of2(&ca.groups, &o.groups, b, seed, 300, |p1, p2| {
+            let d: Vec<(f64, f64)> = common(p1, p2)
+                .iter()
+                .map(|(x, y)| (x.theta_c, y.rho - x.rho))
+                .collect();
+            arg_extreme(&d, false).map(|p| p.0)
+        });
+        let val = Estimate::of2(&ca.groups, &o.groups, b, seed, 301, |p1, p2| {
+            let d: Vec<(f64, f64)> = common(p1, p2)
+                .iter()
+                .map(|(x, y)| (x.theta_c, y.rho - x.rho))
+                .collect();
+            arg_extreme(&d, false).map(|p| p.1)
+        });
+        lines.push(Line {
+            what: format!("θc of the largest Δρ = ρ({name}) − ρ(CA)"),
+            paper: "≈ 50°".into(),
+            measured: format!("{}° (θc grid), Δρ = {}", est(&arg, 1), est(&val, 4)),
+            comment: String::new(),
+        });
+        let pts1 = points(&ca.groups);
+        let pts2 = points(&o.groups);
+        let pairs = common(&pts1, &pts2);
+        let larger = pairs
+            .iter()
+            .filter(|(x, y)| x.theta_c > 0.0 && y.rho > x.rho)
+            .count();
+        let n = pairs.iter().filter(|(x, _)| x.theta_c > 0.0).count();
+        let edge = pairs
+            .iter()
+            .filter(|(x, _)| (x.theta_c > 0.0 && x.theta_c < 20.0) || x.theta_c > 80.0)
+            .map(|(x, y)| (y.rho - x.rho).abs())
+            .fold(f64::NAN, f64::max);
+        lines.push(Line {
+            what: format!("ρ({name}) > ρ(CA) at every θc > 0"),
+            paper: "everywhere except θc = 0".into(),
+            measured: format!("at {larger} of {n} angles"),
+            comment: String::new(),
+        });
+        lines.push(Line {
+            what: format!("|Δρ| ({name} − CA) for 0 < θc < 20° and θc > 80°"),
+            paper: "negligibly small".into(),
+            measured: format!("at most {edge:.4}"),
+            comment: String::new(),
+        });
+    }
+
+    // --- Coordination number.
+    for d in [ca, cd].into_iter().flatten() {
+        if let Some(m) = d.at(90.0) {
+            lines.push(Line {
+                what: format!("z at θc = 90° (loosest), {}", label(d.model())),
+                paper: "close to 2 (chains)".into(),
+                measured: st(&m.z, 3),
+                comment: String::new(),
+            });
+        }
+    }
+    match (ca, cd) {
+        (Some(ca), Some(cd)) => {
+            let p1 = points(&ca.groups);
+            let p2 = points(&cd.groups);
+            let pairs = common(&p1, &p2);
+            let n = pairs.iter().filter(|(x, _)| x.theta_c > 0.0).count();
+            let zl = pairs
+                .iter()
+                .filter(|(x, y)| x.theta_c > 0.0 && y.z > x.z)
+                .count();
+            let al = pairs
+                .iter()
+                .filter(|(x, y)| x.theta_c > 0.0 && y.a < x.a)
+                .count();
+            lines.push(Line {
+                what: "z(CD) > z(CA) at the same θc > 0".into(),
+                paper: "systematically, except θc = 0".into(),
+                measured: format!("at {zl} of {n} angles"),
+                comment: String::new(),
+            });
+            lines.push(Line {
+                what: "a(CD) < a(CA) at the same θc > 0".into(),
+                paper: "systematically below".into(),
+                measured: format!("at {al} of {n} angles"),
+                comment: String::new(),
+            });
+            let zmax = p2.iter().map(|p| p.z).fold(f64::NAN, f64::max);
+            lines.push(Line {
+                what: "largest mean z of CD packings".into(),
+                paper: "z > 4 only in CA packings".into(),
+                measured: format!("{zmax:.3}"),
+                comment: String::new(),
+            });
+        }
+        _ => {
+            lines.push(missing(
+                "z(CD) > z(CA) at the same θc > 0",
+                "systematically",
+            ));
+            lines.push(missing(
+                "a(CD) < a(CA) at the same θc > 0",
+                "systematically",
+            ));
+            lines.push(missing("largest mean z of CD packings", "z > 4 only in CA"));
+        }
+    }
+    for (name, d) in [("CA", ca), ("CD", cd)] {
+        let Some(d) = d else {
+            lines.push(missing(&format!("z at ρ = 0.8, {name}"), "≈ 4"));
+            continue;
+        };
+        let e = Estimate::of(&d.groups, b, seed, 310, |p| {
+            interp(&curve_rho(p, |q| q.z), 0.8)
+        });
+        lines.push(Line {
+            what: format!("z at ρ = 0.8, {name} (interpolated)"),
+            paper: "≈ 4".into(),
+            measured: est(&e, 3),
+            comment: e.value.map_or(String::new(), |v| delta(v, e.se, 4.0, 3)),
+        });
+    }
+
+    // --- Anisotropy and principal direction.
+    for (name, d) in [("CA", ca), ("CD", cd)] {
+        let Some(d) = d else {
+            lines.push(missing(&format!("a at θc = 90°, {name}"), "2/3"));
+            lines.push(missing(&format!("θf at θc = 90°, {name}"), "≈ 32°"));
+            continue;
+        };
+        if let Some(m) = d.at(90.0) {
+            lines.push(Line {
+                what: format!("a at θc = 90°, {name}"),
+                paper: "2/3 (from p(θ) = cos θ / 2)".into(),
+                measured: st(&m.a, 3),
+                comment: format!(
+                    "{}In a bed the steep sides of a disk are shadowed by its neighbours, so \
+                     steep landings are rarer than cos θ / 2 says; the large-bed value is \
+                     a ≈ 0.74, {MODEL_MD}.",
+                    dot(delta(m.a.mean, m.a.se, 2.0 / 3.0, 3))
+                ),
+            });
+            lines.push(Line {
+                what: format!("θf at θc = 90°, {name}"),
+                paper: "≈ 32° (0.5 atan 2 = 31.72°)".into(),
+                measured: format!("{}°", st(&m.theta_f, 2)),
+                comment: format!(
+                    "{}The same shadowing: ≈ 30.3° in large beds, {MODEL_MD}.",
+                    dot(delta(m.theta_f.mean, m.theta_f.se, 31.7175, 2))
+                ),
+            });
+        }
+        if let Some(m) = d.at(0.0) {
+            lines.push(Line {
+                what: format!("a at θc = 0°, {name}"),
+                paper: "very close to zero".into(),
+                measured: st(&m.a, 3),
+                comment: String::new(),
+            });
+            lines.push(Line {
+                what: format!("θf at θc = 0°, {name}"),
+                paper: "45°".into(),
+                measured: format!("{}°", st(&m.theta_f, 2)),
+                comment: delta(m.theta_f.mean, m.theta_f.se, 45.0, 2),
+            });
+        }
+        let arg = Estimate::of(&d.groups, b, seed, 320, |p| {
+            arg_extreme(&curve(p, |q| q.a), false).map(|x| x.0)
+        });
+        lines.push(Line {
+            what: format!("θc of the largest anisotropy, {name}"),
+            paper: if name == "CA" { "≈ 50°" } else { "90°" }.into(),
+            measured: format!("{}° (θc grid)", est(&arg, 1)),
+            comment: String::new(),
+        });
+    }
+    if let Some(ca) = ca {
+        let arg = Estimate::of(&ca.groups, b, seed, 330, |p| {
+            arg_extreme(&curve(p, |q| q.theta_f), true).map(|x| x.0)
+        });
+        let val = Estimate::of(&ca.groups, b, seed, 331, |p| {
+            arg_extreme(&curve(p, |q| q.theta_f), true).map(|x| x.1)
+        });
+        lines.push(Line {
+            what: "minimum of θf(θc), CA: value".into(),
+            paper: "≈ 28°".into(),
+            measured: format!("{}°", est(&val, 2)),
+            comment: val
+                .value
+                .map_or(String::new(), |v| delta(v, val.se, 28.0, 2)),
+        });
+        lines.push(Line {
+            what: "minimum of θf(θc), CA: where".into(),
+            paper: "θc ≈ 30°".into(),
+            measured: format!("θc = {}° (θc grid)", est(&arg, 1)),
+            comment: arg
+                .value
+                .map_or(String::new(), |v| delta(v, arg.se, 30.0, 1)),
+        });
+    }
+    match (ca, cd) {
+        (Some(ca), Some(cd)) => {
+            for t in [0.0, 90.0] {
+                if let (Some(x), Some(y)) = (ca.at(t), cd.at(t)) {
+                    lines.push(Line {
+                        what: format!("θf(CD) − θf(CA) at θc = {t}°"),
+                        paper: "the same direction".into(),
+                        measured: format!(
+                            "{}°",
+                            pm(
+                                y.theta_f.mean - x.theta_f.mean,
+                                (y.theta_f.se.powi(2) + x.theta_f.se.powi(2)).sqrt(),
+                                2
+                            )
+                        ),
+                        comment: String::new(),
+                    });
+                }
+            }
+        }
+        _ => lines.push(missing("θf(CD) − θf(CA) at θc = 0° and 90°", "the same")),
+    }
+
+    // --- Regimes.
+    for (name, d) in [("CA", ca), ("CD", cd)] {
+        for (i, t) in TRANSITIONS.iter().enumerate() {
+            let what = format!("regime boundary {}, {name}", t.label());
+            match d {
+                Some(d) => {
+                    let e = &d.transitions[i];
+                    lines.push(Line {
+                        what,
+                        paper: format!("≈ {}", t.paper()),
+                        measured: format!("ρ = {}", est(e, 3)),
+                        comment: e
+                            .value
+                            .map_or(String::new(), |v| delta(v, e.se, t.paper(), 3)),
+                    });
+                }
+                None => lines.push(missing(&what, &format!("≈ {}", t.paper()))),
+            }
+        }
+        match d {
+            Some(d) => {
+                let tv = d.transition_values();
+                let pts = points(&d.groups);
+                let mut cells = Vec::new();
+                for r in ['a', 'b', 'c', 'd'] {
+                    let inr: Vec<&Point> = pts
+                        .iter()
+                        .filter(|p| p.rho.is_finite() && regimes::regime_of(p.rho, &tv) == r)
+                        .collect();
+                    if inr.is_empty() {
+                        cells.push(format!("({r}) no angle"));
+                        continue;
+                    }
+                    let mut count = [0usize; 8];
+                    for p in &inr {
+                        count[regimes::dominant(p)] += 1;
+                    }
+                    let q = (0..8).max_by_key(|&q| count[q]).unwrap_or(0);
+                    let zmin = inr.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+                    if r == 'd' {
+                        cells.push(format!(
+                            "(d) P{q} at {}/{} angles, z ≥ {zmin:.2}",
+                            count[q],
+                            inr.len()
+                        ));
+                    } else {
+                        cells.push(format!("({r}) P{q} at {}/{} angles", count[q], inr.len()));
+                    }
+                }
+                lines.push(Line {
+                    what: format!("largest P_q in each regime, {name}"),
+                    paper: "(a) P2, (b) P3, (c) P4, (d) z > 4".into(),
+                    measured: cells.join("; "),
+                    comment: "regimes from this table's boundaries".into(),
+                });
+            }
+            None => lines.push(missing(
+                &format!("largest P_q in each regime, {name}"),
+                "(a) P2, (b) P3, (c) P4, (d) z > 4",
+            )),
+        }
+        match d {
+            Some(d) => {
+                let e = Estimate::of(&d.groups, b, seed, 340, |p| {
+                    arg_extreme(&curve_rho(p, |q| q.p[3]), false).map(|x| x.0)
+                });
+                lines.push(Line {
+                    what: format!("ρ of the largest P3, {name}"),
+                    paper: "≈ 0.7".into(),
+                    measured: est(&e, 3),
+                    comment: e.value.map_or(String::new(), |v| delta(v, e.se, 0.7, 3)),
+                });
+                for (q, paper) in [(5usize, 0.7), (6usize, 0.8)] {
+                    let e = Estimate::of(&d.groups, b, seed, 350 + q as u64, |p| {
+                        let mut v: Vec<(f64, f64)> =
+                            p.iter().map(|x| (x.rho, x.p[q] - 0.1)).collect();
+                        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        let (x, y): (Vec<f64>, Vec<f64>) = v.into_iter().unzip();
+                        regimes::first_up_crossing(&x, &y)
+                    });
+                    lines.push(Line {
+                        what: format!("ρ where P{q} starts to grow (first exceeds 0.1), {name}"),
+                        paper: format!("≈ {paper}"),
+                        measured: est(&e, 3),
+                        comment: "threshold 0.1 is granbed's reading of \"significantly\"".into(),
+                    });
+                }
+            }
+            None => lines.push(missing(&format!("ρ of the largest P3, {name}"), "≈ 0.7")),
+        }
+    }
+    match (ca, cd) {
+        (Some(ca), Some(cd)) => {
+            let p1 = points(&ca.groups);
+            let p2 = points(&cd.groups);
+            let zca = curve_rho(&p1, |q| q.z);
+            let diffs: Vec<f64> = p2
+                .iter()
+                .filter(|p| p.rho < 0.6)
+                .filter_map(|p| interp(&zca, p.rho).map(|z| (p.z - z).abs()))
+                .collect();
+            lines.push(Line {
+                what: "|z(CD) − z(CA)| at the same ρ < 0.6".into(),
+                paper: "the two curves almost collapse".into(),
+                measured: format!(
+                    "at most {:.3} ({} CD angles)",
+                    diffs.iter().copied().fold(f64::NAN, f64::max),
+                    diffs.len()
+                ),
+                comment: String::new(),
+            });
+        }
+        _ => lines.push(missing(
+            "|z(CD) − z(CA)| at the same ρ < 0.6",
+            "almost collapse",
+        )),
+    }
+
+    // --- Fig. 5 and the bed height.
+    let f5: Vec<String> = ["ca", "ca-relax", "cd"]
+        .iter()
+        .map(|n| match a.fig5_named(n) {
+            Some(p) => format!("{} {:.3}", label(p.spec.model), p.metrics.rho),
+            None => format!("{n}: —"),
+        })
+        .collect();
+    lines.push(Line {
+        what: format!(
+            "Fig. 5 bed (θc = {}°, {} disks): ρ of (a) CA, (b) CA relaxed, (c) CD",
+            a.cfg.fig5.theta_c, a.cfg.fig5.particles
+        ),
+        paper: "(a) < (b) < (c)".into(),
+        measured: f5.join(", "),
+        comment: if a.fig5_named("cd").is_none() {
+            CD_MISSING.into()
+        } else {
+            String::new()
+        },
+    });
+    if let Some(ca) = ca {
+        let h: Vec<f64> = ca.means.iter().map(|m| 2.0 * m.h_mean.mean).collect();
+        lines.push(Line {
+            what: format!(
+                "system height (mean envelope) of {} disks, CA",
+                ca.exp.particles
+            ),
+            paper: "H ≃ 60 r".into(),
+            measured: format!(
+                "{:.0} r to {:.0} r (dense to loose)",
+                h.iter().copied().fold(f64::INFINITY, f64::min),
+                h.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            ),
+            comment: "the paper's H is for its CD beds; granbed's grows with the porosity".into(),
+        });
+    }
+
+    // --- Assemble.
+    let mut o = String::new();
+    let _ = writeln!(o, "# granbed: the paper's study reproduced\n");
+    let _ = writeln!(
+        o,
+        "Bratberg, Radjai & Hansen, \"Dynamic rearrangements and packing regimes in randomly \
+         deposited two-dimensional granular beds\". Generated by `granbed paper` from the CSV \
+         files in this folder; every measured number below is computed from them.\n"
+    );
+    let _ = writeln!(o, "## Study\n");
+    let _ = writeln!(
+        o,
+        "Size: **{}**{}. {wall}\n",
+        a.cfg.size.name(),
+        match a.cfg.size {
+            Size::Full => " (the paper's)",
+            Size::Default => " (`granbed paper`; `--full` is the paper's size)",
+            Size::Tiny => " (test size, not for conclusions)",
+        }
+    );
+    let _ = writeln!(o, "| model | θc | runs per angle | disks | width | seeds |");
+    let _ = writeln!(o, "| --- | --- | --- | --- | --- | --- |");
+    for d in &a.methods {
+        let e = &d.exp;
+        let _ = writeln!(
+            o,
+            "| {} | {} angles, {}..{}° | {} | {} | {} d, periodic, contiguous base | {}..{} |",
+            label(e.model),
+            e.thetas.len(),
+            e.thetas.first().copied().unwrap_or(f64::NAN),
+            e.thetas.last().copied().unwrap_or(f64::NAN),
+            e.runs,
+            e.particles,
+            e.width,
+            e.seed,
+            e.seed + e.runs as u64 - 1
+        );
+    }
+    for (n, l) in super::analysis::PAPER_MODELS {
+        if a.named(n).is_none() {
+            let _ = writeln!(o, "| {l} | — | — | — | — | {CD_MISSING} |");
+        }
+    }
+    let _ = writeln!(
+        o,
+        "\nUncertainties: ± one standard error of a per-angle mean over its runs, or, for derived \
+         quantities (crossings, extrema and their positions, interpolated values), ± one standard \
+         deviation over {b} bootstrap resamples of the runs (seed {seed}). Δ = measured − paper, \
+         with its distance in those σ. \"θc grid\": located on the sweep's angles.\n"
+    );
+    let _ = writeln!(o, "## Paper against granbed\n");
+    let _ = writeln!(o, "| quantity | paper | granbed | comment |");
+    let _ = writeln!(o, "| --- | --- | --- | --- |");
+    for l in &lines {
+        let _ = writeln!(
+            o,
+            "| {} | {} | {} | {} |",
+            l.what.replace('|', "\\|"),
+            l.paper.replace('|', "\\|"),
+            l.measured.replace('|', "\\|"),
+            l.comment.replace('|', "\\|")
+        );
+    }
+    let _ = writeln!(o, "\n## Regime criteria\n");
+    let _ = writeln!(
+        o,
+        "From the paper's Sec. V: (a)/(b) where P3 overtakes P2, (b)/(c) where P4 overtakes P3, \
+         (c)/(d) where z crosses 4. Each is the first upward zero crossing, scanning from low ρ, \
+         of P3 − P2, P4 − P3 and z − 4 over the per-angle means sorted by mean ρ, located by \
+         linear interpolation between the two angles around it (`regimes.csv`).\n"
+    );
+    let _ = writeln!(o, "## Fig. 15: angles used\n");
+    let _ = writeln!(o, "| target ρ | model | θc | mean ρ |");
+    let _ = writeln!(o, "| --- | --- | --- | --- |");
+    for t in super::figures::FIG15_RHO {
+        for d in &a.methods {
+            if let Some(m) = d.nearest_rho(t) {
+                let _ = writeln!(
+                    o,
+                    "| {t} | {} | {}° | {} |",
+                    label(d.model()),
+                    m.theta_c,
+                    st(&m.rho, 4)
+                );
+            }
+        }
+    }
+    let _ = writeln!(o, "\n## Files\n");
+    let _ = writeln!(o, "{}", files_table(a));
+    o
+}
+
+fn files_table(a: &Analysis) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "| file | what |");
+    let _ = writeln!(o, "| --- | --- |");
+    for d in &a.methods {
+        let n = d.model().name();
+        let _ = writeln!(
+            o,
+            "| runs_{n}.csv | one row per {} bed (model.rs columns) |",
+            label(d.model())
+        );
+        let _ = writeln!(
+            o,
+            "| means_{n}.csv | per-θc means and standard errors (`x`, `x_se`) |"
+        );
+    }
+    for (f, w) in [
+        (
+            "regimes.csv",
+            "regime transitions per model, with bootstrap s.d.",
+        ),
+        ("fig09_histogram.csv", "the Fig. 9 histogram"),
+        ("fig15_connectivity.csv", "the Fig. 15 bars"),
+        (
+            "fig05*.vtk",
+            "the Fig. 5 beds for ParaView (legacy VTK, POLYDATA)",
+        ),
+        ("figNN_*.svg, .png", "the figures"),
+    ] {
+        let _ = writeln!(o, "| {f} | {w} |");
+    }
+    o
+}
+
+/// The measured regime transitions of one method, as CSV rows.
+pub fn regime_rows(d: &MethodData) -> Vec<Vec<String>> {
+    TRANSITIONS
+        .iter()
+        .zip(d.transitions.iter())
+        .map(|(t, e)| {
+            vec![
+                d.model().name().to_string(),
+                t.label().to_string(),
+                format!("{}", t.paper()),
+                e.value.map_or("NaN".into(), |v| format!("{v}")),
+                format!("{}", e.se),
+                e.found.to_string(),
+                e.of.to_string(),
+            ]
+        })
+        .collect()
+}

@@ -1,0 +1,122 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Runs the beds of a study that are not in the output folder yet, on every core, writing each
+//! row as soon as it is done.
+//!
+//! The runs of every experiment go into one rayon pool, the most expensive first (estimated by
+//! [`relative_cost`] × disks), each its own task, so the two cores stay busy to the end. Each
+//! finished row is appended to its model's file under a lock (one `write_all`, then flush):
+//! killing the process at any moment leaves complete rows plus at most one cut line, which the
+//! next `--resume` drops ([`super::store`]).
+
+use super::config::StudyConfig;
+use super::store::{RunStore, key};
+use crate::error::CliError;
+use crate::model::{Model, RunSpec};
+use indicatif::ProgressBar;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Rough cost of one disk of `model` relative to one CA disk, for the progress bar's ETA and
+/// the order of the runs (not for any result).
+pub fn relative_cost(model: Model) -> f64 {
+    match model {
+        Model::Ca => 1.0,
+    }
+}
+
+/// The per-run CSV of `model` in `out`.
+pub fn runs_path(out: &Path, model: Model) -> PathBuf {
+    out.join(format!("runs_{}.csv", model.name()))
+}
+
+/// What [`run_study`] did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunReport {
+    /// Runs planned in all.
+    pub planned: usize,
+    /// Runs found done in the folder (skipped).
+    pub skipped: usize,
+    /// Runs done now.
+    pub ran: usize,
+    /// Bytes of cut last lines dropped on resume, per file.
+    pub dropped: Vec<(PathBuf, usize)>,
+    /// Wall seconds of the runs done now.
+    pub wall_s: f64,
+}
+
+/// Runs every bed of `cfg` missing from `out` (creating it), `threads` workers (None: every
+/// core); `pb` shows progress (its length is set here).
+pub fn run_study(
+    cfg: &StudyConfig,
+    out: &Path,
+    resume: bool,
+    threads: Option<usize>,
+    pb: &ProgressBar,
+) -> Result<RunReport, CliError> {
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::runtime(format!("cannot create {}: {e}", out.display())))?;
+    let mut report = RunReport::default();
+    let mut stores = Vec::new();
+    let mut todo: Vec<(usize, RunSpec)> = Vec::new();
+    for (si, e) in cfg.experiments.iter().enumerate() {
+        let planned = e.jobs();
+        let path = runs_path(out, e.model);
+        let (store, opened) = RunStore::open(&path, e.model, &planned, resume)?;
+        if opened.dropped_bytes > 0 {
+            report.dropped.push((path.clone(), opened.dropped_bytes));
+        }
+        report.planned += planned.len();
+        report.skipped += opened.done.len();
+        todo.extend(
+            planned
+                .into_iter()
+                .filter(|s| !opened.done.contains_key(&key(s)))
+                .map(|s| (si, s)),
+        );
+        stores.push(Mutex::new(store));
+    }
+    let cost = |s: &RunSpec| relative_cost(s.model) * s.particles as f64;
+    // Most expensive first; ties in study order (stable sort).
+    todo.sort_by(|a, b| cost(&b.1).total_cmp(&cost(&a.1)));
+    let total_cost: f64 = todo.iter().map(|(_, s)| cost(s)).sum();
+    let scale = 1000.0 / total_cost.max(1e-300);
+    pb.set_length(1000);
+    pb.set_position(0);
+    let n = todo.len();
+    let finished = AtomicUsize::new(0);
+    pb.set_message(format!("paper: 0/{n} runs"));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::runtime(format!("thread pool: {e}")))?;
+    let t0 = std::time::Instant::now();
+    let done_cost = Mutex::new(0.0f64);
+    pool.install(|| {
+        todo.par_iter()
+            .with_max_len(1)
+            .try_for_each(|(si, spec)| -> Result<(), CliError> {
+                let row = spec.model.run(spec)?;
+                stores[*si]
+                    .lock()
+                    .map_err(|_| CliError::runtime("a worker failed while writing"))?
+                    .append(&row)?;
+                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                if let Ok(mut c) = done_cost.lock() {
+                    *c += cost(spec);
+                    pb.set_position((*c * scale).round() as u64);
+                }
+                pb.set_message(format!("paper: {k}/{n} runs"));
+                Ok(())
+            })
+    })?;
+    report.ran = n;
+    report.wall_s = t0.elapsed().as_secs_f64();
+    for s in &stores {
+        s.lock()
+            .map_err(|_| CliError::runtime("a worker failed while writing"))?
+            .normalize()?;
+    }
+    Ok(report)
+}
