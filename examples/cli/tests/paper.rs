@@ -1,0 +1,424 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! `granbed paper` on the tiny study (3 angles × 2 runs × 60 disks): every output file is
+//! well formed (SVG parsed back, PNG decoded, VTK and CSV parsed back and counted against the
+//! beds they describe), `--resume` after an interruption gives exactly the uninterrupted rows,
+//! a folder of another study is refused, and the regime estimate finds known crossings.
+
+use granbed_cli::model::Model;
+use granbed_cli::paper::analysis::{CD_MISSING, model_named};
+use granbed_cli::paper::beds;
+use granbed_cli::paper::config::{Size, StudyConfig};
+use granbed_cli::paper::regimes::{TRANSITIONS, Transition, first_up_crossing};
+use granbed_cli::paper::stats::{RunData, by_theta, means_header};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granbed"))
+        .args(args)
+        .output()
+        .expect("run granbed")
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("granbed-paper-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(d.parent().unwrap()).unwrap();
+    d
+}
+
+fn tiny(out: &Path, extra: &[&str]) -> Output {
+    let mut a = vec!["paper", "--tiny", "--out", out.to_str().unwrap()];
+    a.extend_from_slice(extra);
+    bin(&a)
+}
+
+fn ok(o: &Output) {
+    assert!(
+        o.status.success(),
+        "status {:?}\nstdout {}\nstderr {}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// The rows of a CSV file (header first) with the `wall_s` column removed, as a sorted set.
+fn rows_without_wall(path: &Path) -> (Vec<String>, BTreeSet<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    let w = h.iter().position(|c| c == "wall_s").unwrap();
+    let rows = r
+        .records()
+        .map(|rec| {
+            let rec = rec.unwrap();
+            assert_eq!(rec.len(), h.len());
+            let mut v: Vec<String> = rec.iter().map(String::from).collect();
+            v.remove(w);
+            v
+        })
+        .collect();
+    (h, rows)
+}
+
+/// Parses a legacy VTK POLYDATA file: (points, lines, point fields, cell fields) with each
+/// field's name and number of values.
+struct Vtk {
+    points: usize,
+    lines: Vec<(usize, usize)>,
+    point_fields: Vec<(String, usize)>,
+    cell_fields: Vec<(String, usize)>,
+}
+
+fn parse_vtk(text: &str) -> Vtk {
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "# vtk DataFile Version 3.0");
+    assert_eq!(lines[2], "ASCII");
+    assert_eq!(lines[3], "DATASET POLYDATA");
+    let mut k = 4;
+    let mut v = Vtk {
+        points: 0,
+        lines: vec![],
+        point_fields: vec![],
+        cell_fields: vec![],
+    };
+    let mut section = "";
+    let mut n_section = 0;
+    while k < lines.len() {
+        let t: Vec<&str> = lines[k].split_whitespace().collect();
+        k += 1;
+        match t.as_slice() {
+            ["POINTS", n, "double"] => {
+                v.points = n.parse().unwrap();
+                for l in &lines[k..k + v.points] {
+                    let xyz: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                    assert_eq!(xyz.len(), 3);
+                    assert!(xyz.iter().all(|x| x.is_finite()));
+                }
+                k += v.points;
+            }
+            ["LINES", n, size] => {
+                let n: usize = n.parse().unwrap();
+                assert_eq!(size.parse::<usize>().unwrap(), 3 * n);
+                for l in &lines[k..k + n] {
+                    let c: Vec<usize> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+                    assert_eq!(c[0], 2);
+                    assert!(c[1] < v.points && c[2] < v.points && c[1] != c[2]);
+                    v.lines.push((c[1], c[2]));
+                }
+                k += n;
+            }
+            ["POINT_DATA", n] => {
+                section = "point";
+                n_section = n.parse().unwrap();
+            }
+            ["CELL_DATA", n] => {
+                section = "cell";
+                n_section = n.parse().unwrap();
+            }
+            ["SCALARS", name, _ty, "1"] => {
+                assert_eq!(lines[k], "LOOKUP_TABLE default");
+                k += 1;
+                for l in &lines[k..k + n_section] {
+                    assert!(l.trim().parse::<f64>().is_ok(), "{name}: '{l}'");
+                }
+                k += n_section;
+                let f = (name.to_string(), n_section);
+                if section == "point" {
+                    v.point_fields.push(f)
+                } else {
+                    v.cell_fields.push(f)
+                }
+            }
+            ["VECTORS", name, _ty] => {
+                for l in &lines[k..k + n_section] {
+                    assert_eq!(l.split_whitespace().count(), 3);
+                }
+                k += n_section;
+                v.point_fields.push((name.to_string(), n_section));
+            }
+            [] => {}
+            other => panic!("unexpected VTK line {other:?}"),
+        }
+    }
+    v
+}
+
+#[test]
+fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
+    let out = fresh("full-tiny");
+    let o = tiny(&out, &["--threads", "2"]);
+    ok(&o);
+    let cfg = StudyConfig::new(Size::Tiny, 1);
+
+    // SVG: parses, root is svg, has plot elements and text.
+    let mut svgs = 0;
+    for e in std::fs::read_dir(&out).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "svg") {
+            svgs += 1;
+            let text = std::fs::read_to_string(&p).unwrap();
+            let doc = roxmltree::Document::parse(&text)
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let root = doc.root_element();
+            assert_eq!(root.tag_name().name(), "svg", "{}", p.display());
+            let count = |tag: &str| {
+                doc.descendants()
+                    .filter(|n| n.tag_name().name() == tag)
+                    .count()
+            };
+            let shapes = count("circle")
+                + count("line")
+                + count("polyline")
+                + count("path")
+                + count("rect")
+                + count("polygon");
+            // A Fig. 5 panel of a model this build lacks is a placeholder saying so.
+            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+            let lacking = ["ca-relax", "cd"]
+                .iter()
+                .any(|m| stem.ends_with(m) && model_named(m).is_none());
+            if lacking {
+                assert!(text.contains(CD_MISSING), "{}", p.display());
+            } else {
+                assert!(shapes > 5, "{}: {shapes} shapes", p.display());
+            }
+            assert!(count("text") >= 2, "{}: no text", p.display());
+            // PNG next to it: decodes, size = 0.5 x the SVG's (tiny scale), not blank, has
+            // dark pixels (text, axes).
+            let png_path = p.with_extension("png");
+            let dec = png::Decoder::new(std::io::BufReader::new(
+                std::fs::File::open(&png_path).unwrap(),
+            ));
+            let mut reader = dec.read_info().unwrap();
+            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            let w: f64 = root.attribute("width").unwrap().parse().unwrap();
+            let h: f64 = root.attribute("height").unwrap().parse().unwrap();
+            assert_eq!(
+                info.width,
+                (w * 0.5).round() as u32,
+                "{}",
+                png_path.display()
+            );
+            assert_eq!(
+                info.height,
+                (h * 0.5).round() as u32,
+                "{}",
+                png_path.display()
+            );
+            let px = &buf[..info.buffer_size()];
+            let ch = info.color_type.samples();
+            let first = &px[..ch];
+            assert!(
+                px.chunks(ch).any(|c| c != first),
+                "{}: every pixel the same",
+                png_path.display()
+            );
+            let dark = px
+                .chunks(ch)
+                .filter(|c| c[..3].iter().all(|&v| v < 80))
+                .count();
+            assert!(dark > 50, "{}: {dark} dark pixels", png_path.display());
+        }
+    }
+    // Figs. 2, 5(a)-(c), 6-15: 14 figures.
+    assert_eq!(svgs, 14);
+
+    // CSV: per-run rows of the model's header, means, regimes, Fig. 9 and 15 tables.
+    let runs = out.join("runs_ca.csv");
+    let (h, rows) = rows_without_wall(&runs);
+    assert_eq!(h, Model::Ca.header());
+    assert_eq!(rows.len(), 3 * 2);
+    let mut r = csv::Reader::from_path(out.join("means_ca.csv")).unwrap();
+    let mh: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(mh, means_header(Model::Ca));
+    let recs: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(recs.len(), 3);
+    assert!(recs.iter().all(|x| x.len() == mh.len()));
+    assert_eq!(
+        recs.iter().map(|x| x[1].to_string()).collect::<Vec<_>>(),
+        vec!["0", "45", "90"]
+    );
+    let mut r = csv::Reader::from_path(out.join("regimes.csv")).unwrap();
+    assert_eq!(r.headers().unwrap().len(), 7);
+    assert_eq!(r.records().count(), 3 * cfg.experiments.len());
+    let mut r = csv::Reader::from_path(out.join("fig09_histogram.csv")).unwrap();
+    let hist: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+    assert_eq!(hist.len(), cfg.polar_bins);
+    let total: u64 = hist.iter().map(|x| x[3].parse::<u64>().unwrap()).sum();
+    let (_, n) = beds::angle_histogram(&cfg.fig9.spec(Model::Ca), cfg.polar_bins).unwrap();
+    assert_eq!(total, n);
+    let mut r = csv::Reader::from_path(out.join("fig15_connectivity.csv")).unwrap();
+    assert_eq!(r.headers().unwrap().len(), 5 + 16);
+    assert_eq!(r.records().count(), 3 * cfg.experiments.len());
+
+    // VTK: the Fig. 5 CA bed, counted against the same bed built here.
+    let pic = beds::build(&cfg.fig5.spec(Model::Ca)).unwrap();
+    let v = parse_vtk(&std::fs::read_to_string(out.join("fig05a_ca.vtk")).unwrap());
+    assert_eq!(v.points, pic.disks.len());
+    assert_eq!(v.points, 10 + cfg.fig5.particles);
+    assert_eq!(v.lines.len() as u64, pic.metrics.contacts);
+    assert!(v.lines.len() > cfg.fig5.particles / 2);
+    let names: Vec<&str> = v.point_fields.iter().map(|f| f.0.as_str()).collect();
+    assert_eq!(
+        names,
+        ["radius", "contacts", "base", "velocity", "angular_velocity"]
+    );
+    assert!(v.point_fields.iter().all(|f| f.1 == v.points));
+    let names: Vec<&str> = v.cell_fields.iter().map(|f| f.0.as_str()).collect();
+    assert_eq!(names, ["normal_force", "periodic", "theta_deg"]);
+    assert!(v.cell_fields.iter().all(|f| f.1 == v.lines.len()));
+
+    // Report: the table and a line per statement of the paper.
+    let rep = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(rep.contains("| quantity | paper | granbed | comment |"));
+    for s in [
+        "ρ_min",
+        "ρ_max",
+        "θc ≈ 50°",
+        "largest Δρ",
+        "z at ρ = 0.8",
+        "a at θc = 90°",
+    ] {
+        assert!(rep.contains(s), "report lacks '{s}'");
+    }
+    for t in TRANSITIONS {
+        assert!(rep.contains(t.label()), "report lacks {}", t.label());
+    }
+}
+
+#[test]
+fn resume_after_an_interruption_yields_exactly_the_uninterrupted_rows() {
+    let a = fresh("resume-a");
+    ok(&tiny(&a, &[]));
+    let (_, want) = rows_without_wall(&a.join("runs_ca.csv"));
+
+    // A folder interrupted mid-row: header, two complete rows and half of the third.
+    let b = fresh("resume-b");
+    std::fs::create_dir_all(&b).unwrap();
+    let text = std::fs::read_to_string(a.join("runs_ca.csv")).unwrap();
+    let ends: Vec<usize> = text.match_indices('\n').map(|(i, _)| i + 1).collect();
+    let cut = ends[2] + (ends[3] - ends[2]) / 2;
+    std::fs::write(b.join("runs_ca.csv"), &text[..cut]).unwrap();
+
+    // Without --resume the folder is refused (usage error, nothing touched).
+    let o = tiny(&b, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    assert_eq!(
+        std::fs::read_to_string(b.join("runs_ca.csv")).unwrap(),
+        &text[..cut]
+    );
+
+    let o = tiny(&b, &["--resume"]);
+    ok(&o);
+    let msg = String::from_utf8_lossy(&o.stdout);
+    assert!(msg.contains("4 beds run"), "{msg}");
+    assert!(msg.contains("2 skipped"), "{msg}");
+    assert!(msg.contains("dropped a cut last row"), "{msg}");
+    let (_, got) = rows_without_wall(&b.join("runs_ca.csv"));
+    assert_eq!(got, want);
+    // Sorted by (theta_c, run) once complete: the files are identical but for wall_s.
+    let strip = |p: &Path| {
+        let mut r = csv::Reader::from_path(p).unwrap();
+        r.records()
+            .map(|x| {
+                let x = x.unwrap();
+                let mut v: Vec<String> = x.iter().map(String::from).collect();
+                v.remove(21);
+                v
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(strip(&b.join("runs_ca.csv")), strip(&a.join("runs_ca.csv")));
+
+    // A second resume runs nothing and leaves the rows as they are.
+    let o = tiny(&b, &["--resume"]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("0 beds run"));
+    assert_eq!(rows_without_wall(&b.join("runs_ca.csv")).1, want);
+
+    // A resume of another study (another seed) is refused, the file left as it is.
+    let before = std::fs::read(b.join("runs_ca.csv")).unwrap();
+    let o = tiny(&b, &["--resume", "--seed", "7"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a file of this study"));
+    assert_eq!(std::fs::read(b.join("runs_ca.csv")).unwrap(), before);
+}
+
+fn synthetic(rho: f64, theta: f64, run: u32, noise: f64) -> RunData {
+    // P2 = 0.9 - rho, P3 = rho - 0.3 (cross at 0.6); P4 = 2 rho - 1 (crosses P3 at 0.7);
+    // z = 10 rho - 4 (crosses 4 at 0.8).
+    let mut p = [0.0; 8];
+    p[2] = 0.9 - rho + noise;
+    p[3] = rho - 0.3 - noise;
+    p[4] = 2.0 * rho - 1.0;
+    RunData {
+        theta_c: theta,
+        run,
+        rho,
+        z: 10.0 * rho - 4.0,
+        a: 0.5,
+        theta_f: 30.0,
+        p,
+        h_mean: 10.0,
+        wall_s: 0.0,
+        extra: vec![],
+    }
+}
+
+#[test]
+fn regime_transitions_of_synthetic_connectivity_curves() {
+    // Densities off the crossings, falling with theta_c like a real sweep; identical runs.
+    let rows: Vec<RunData> = (0..31)
+        .flat_map(|k| {
+            let rho = 0.9137 - 0.0173 * k as f64;
+            (0..3).map(move |r| synthetic(rho, 3.0 * k as f64, r, 0.0))
+        })
+        .collect();
+    let groups = by_theta(&rows);
+    let est = granbed_cli::paper::regimes::estimate(&groups, 50, 1);
+    for (e, want) in est.iter().zip([0.6, 0.7, 0.8]) {
+        let v = e.value.expect("crossing found");
+        assert!((v - want).abs() < 1e-12, "{v} vs {want}");
+        assert_eq!(e.found, 50);
+        assert!(e.se < 1e-12, "identical runs: no spread, got {}", e.se);
+    }
+    assert_eq!(Transition::P3OverP2.paper(), 0.6);
+
+    // Noisy runs (P2 and P3 shifted by ±0.02, alternating): the mean curves are the same
+    // lines, so the estimate is unchanged, and the bootstrap now has a spread.
+    let rows: Vec<RunData> = (0..31)
+        .flat_map(|k| {
+            let rho = 0.9137 - 0.0173 * k as f64;
+            (0..2)
+                .map(move |r| synthetic(rho, 3.0 * k as f64, r, if r == 0 { 0.02 } else { -0.02 }))
+        })
+        .collect();
+    let est = granbed_cli::paper::regimes::estimate(&by_theta(&rows), 200, 1);
+    let v = est[0].value.unwrap();
+    assert!((v - 0.6).abs() < 1e-12, "{v}");
+    assert!(est[0].se > 1e-4 && est[0].se < 0.05, "se {}", est[0].se);
+
+    // No crossing: P3 below P2 everywhere.
+    let rows: Vec<RunData> = (0..10)
+        .map(|k| {
+            let mut r = synthetic(0.4 + 0.01 * k as f64, k as f64, 0, 0.0);
+            r.p[3] = 0.0;
+            r
+        })
+        .collect();
+    let est = granbed_cli::paper::regimes::estimate(&by_theta(&rows), 10, 1);
+    assert_eq!(est[0].value, None);
+    assert_eq!(est[0].found, 0);
+
+    // The first upward crossing, scanning from low rho, of a curve that crosses twice.
+    assert_eq!(
+        first_up_crossing(&[0.5, 0.6, 0.7, 0.8], &[-2.0, 2.0, -1.0, 1.0]),
+        Some(0.55)
+    );
+}
