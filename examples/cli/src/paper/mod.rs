@@ -244,6 +244,11 @@ pub fn run_paper(
 pub fn paper(a: &PaperArgs) -> Result<(), CliError> {
     let cfg = a.config();
     let pb = progress_bar(1000, "paper");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{elapsed_precise}] {wide_bar} {percent}% of the work (eta {eta})",
+    ) {
+        pb.set_style(style);
+    }
     let threads = a.threads.map(|t| t as usize);
     let o = run_paper(&cfg, &a.out, a.resume, threads, &pb)?;
     let mut so = std::io::stdout().lock();

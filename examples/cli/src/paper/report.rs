@@ -370,9 +370,12 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             what: "minimum of θf(θc), CA: value".into(),
             paper: "≈ 28°".into(),
             measured: format!("{}°", est(&val, 2)),
-            comment: val
-                .value
-                .map_or(String::new(), |v| delta(v, val.se, 28.0, 2)),
+            comment: val.value.map_or(String::new(), |v| {
+                dot(delta(v, val.se, 28.0, 2))
+                    + "Same shape as the paper's Fig. 10 (45° at θc = 0, a minimum, then a \
+                       rise towards the ballistic value), deeper and a few degrees later; not \
+                       explained here (docs/paper.md, \"Differences\")."
+            }),
         });
         lines.push(Line {
             what: "minimum of θf(θc), CA: where".into(),
@@ -381,6 +384,26 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             comment: arg
                 .value
                 .map_or(String::new(), |v| delta(v, arg.se, 30.0, 1)),
+        });
+    }
+    if let Some(ca) = ca {
+        let e = Estimate::of(&ca.groups, b, seed, 332, |p| {
+            arg_extreme(&curve_rho(p, |q| q.theta_f), true).map(|x| x.0)
+        });
+        lines.push(Line {
+            what: "ρ of the minimum of θf(ρ), CA".into(),
+            paper: "≈ 0.6 (Fig. 13)".into(),
+            measured: est(&e, 3),
+            comment: e.value.map_or(String::new(), |v| delta(v, e.se, 0.6, 3)),
+        });
+        let e = Estimate::of(&ca.groups, b, seed, 333, |p| {
+            arg_extreme(&curve_rho(p, |q| q.a), false).map(|x| x.0)
+        });
+        lines.push(Line {
+            what: "ρ of the largest anisotropy a(ρ), CA".into(),
+            paper: "a peak in the loosest CA packings (Fig. 12)".into(),
+            measured: est(&e, 3),
+            comment: String::new(),
         });
     }
     match (ca, cd) {
