@@ -240,11 +240,11 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
     assert_eq!(recs.len(), 3);
     assert!(recs.iter().all(|x| x.len() == mh.len()));
     assert_eq!(
-        recs.iter().map(|x| x[1].to_string()).collect::<Vec<_>>(),
+        recs.iter().map(|x| x[2].to_string()).collect::<Vec<_>>(),
         vec!["0", "45", "90"]
     );
     let mut r = csv::Reader::from_path(out.join("regimes.csv")).unwrap();
-    assert_eq!(r.headers().unwrap().len(), 7);
+    assert_eq!(r.headers().unwrap().len(), 9);
     assert_eq!(r.records().count(), 3 * cfg.experiments.len());
     let mut r = csv::Reader::from_path(out.join("fig09_histogram.csv")).unwrap();
     let hist: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
@@ -253,7 +253,7 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
     let (_, n) = beds::angle_histogram(&cfg.fig9.spec(Model::Ca), cfg.polar_bins).unwrap();
     assert_eq!(total, n);
     let mut r = csv::Reader::from_path(out.join("fig15_connectivity.csv")).unwrap();
-    assert_eq!(r.headers().unwrap().len(), 5 + 16);
+    assert_eq!(r.headers().unwrap().len(), 7 + 16);
     assert_eq!(r.records().count(), 3 * cfg.experiments.len());
 
     // VTK: the Fig. 5 CA bed, counted against the same bed built here.

@@ -78,6 +78,16 @@ impl MethodData {
             })
     }
 
+    /// What this sweep is called in figures and the report: the model's label, and its disk
+    /// count when the study's sweeps are not all of one size.
+    pub fn label(&self, mixed_sizes: bool) -> String {
+        if mixed_sizes || !self.exp.is_main() {
+            format!("{} ({} disks)", label(self.model()), self.exp.particles)
+        } else {
+            label(self.model()).to_string()
+        }
+    }
+
     /// The transition densities as options.
     pub fn transition_values(&self) -> [Option<f64>; 3] {
         std::array::from_fn(|i| self.transitions[i].value)
@@ -98,9 +108,33 @@ pub struct Analysis {
 }
 
 impl Analysis {
-    /// The analysed sweep of `model`, if the study has it.
+    /// The analysed main sweep of `model`, if the study has it.
     pub fn method(&self, model: Model) -> Option<&MethodData> {
-        self.methods.iter().find(|m| m.model() == model)
+        self.methods
+            .iter()
+            .find(|m| m.model() == model && m.exp.is_main())
+    }
+
+    /// The CA sweep of the same beds as `d` (same disk count and angles; CA relaxed by CD
+    /// starts from exactly these beds): the size-matched companion, or the main CA sweep.
+    pub fn ca_for(&self, d: &MethodData) -> Option<&MethodData> {
+        self.methods
+            .iter()
+            .filter(|m| m.model() == Model::Ca)
+            .find(|m| m.exp.particles == d.exp.particles && m.exp.width == d.exp.width)
+            .or_else(|| self.method(Model::Ca))
+    }
+
+    /// Whether the sweeps are not all of one disk count.
+    pub fn mixed_sizes(&self) -> bool {
+        self.methods
+            .windows(2)
+            .any(|w| w[0].exp.particles != w[1].exp.particles)
+    }
+
+    /// The label of a sweep in this study.
+    pub fn label_of(&self, d: &MethodData) -> String {
+        d.label(self.mixed_sizes())
     }
 
     /// The analysed sweep of the model named `name` (`ca`, `cd`, `ca-relax`), if this build
@@ -120,7 +154,7 @@ impl Analysis {
 pub fn analyse(cfg: &StudyConfig, out: &Path) -> Result<Analysis, CliError> {
     let mut methods = Vec::new();
     for e in &cfg.experiments {
-        let rows = read_rows(&runs_path(out, e.model))?;
+        let rows = read_rows(&runs_path(out, &e.tag))?;
         let data: Vec<RunData> = rows
             .iter()
             .map(|r| RunData::from_record(e.model, r))

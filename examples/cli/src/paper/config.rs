@@ -35,6 +35,9 @@ impl Size {
 /// One theta_c sweep of one model: `runs` beds at every angle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Experiment {
+    /// Name of the experiment's files (`runs_<tag>.csv`, `means_<tag>.csv`): the model's name
+    /// for its main sweep, `ca-n<disks>` for a CA sweep matching another model's size.
+    pub tag: String,
     /// The model of every bed.
     pub model: Model,
     /// Critical angles, degrees, ascending.
@@ -67,9 +70,9 @@ impl Experiment {
             .collect()
     }
 
-    /// The file stem of this experiment's CSV files (`ca`, `cd`, `ca-relax`).
-    pub fn stem(&self) -> &'static str {
-        self.model.name()
+    /// Whether this is the model's main sweep (not a size-matched companion).
+    pub fn is_main(&self) -> bool {
+        self.tag == self.model.name()
     }
 }
 
@@ -146,6 +149,7 @@ pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
         (Model::Ca, Size::Full) => (grid(1.0), 30, 1000),
     };
     Some(Experiment {
+        tag: model.name().to_string(),
         model,
         thetas,
         runs,
@@ -158,10 +162,29 @@ pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
 impl StudyConfig {
     /// The study of the given size for every model of this build, base seed `seed`.
     pub fn new(size: Size, seed: u64) -> StudyConfig {
-        let experiments = <Model as clap::ValueEnum>::value_variants()
+        let mut experiments: Vec<Experiment> = <Model as clap::ValueEnum>::value_variants()
             .iter()
             .filter_map(|&m| experiment(m, size, seed))
             .collect();
+        // A CA sweep at the size of every other model whose beds differ from the main CA
+        // sweep's, so that each model is compared with CA beds of its own size.
+        let main_ca = experiments.iter().find(|e| e.model == Model::Ca).cloned();
+        if let Some(ca) = main_ca {
+            let mut extra: Vec<Experiment> = Vec::new();
+            for e in experiments.iter().filter(|e| e.model != Model::Ca) {
+                let same =
+                    e.particles == ca.particles && e.thetas == ca.thetas && e.runs <= ca.runs;
+                let tag = format!("ca-n{}", e.particles);
+                if !same && !extra.iter().any(|x| x.tag == tag) {
+                    extra.push(Experiment {
+                        tag,
+                        model: Model::Ca,
+                        ..e.clone()
+                    });
+                }
+            }
+            experiments.extend(extra);
+        }
         let (fig5, fig9) = match size {
             Size::Tiny => (
                 PictureSpec {
@@ -210,14 +233,20 @@ impl StudyConfig {
         }
     }
 
-    /// The sweep of `model`, if the study has one.
+    /// The main sweep of `model`, if the study has one.
     pub fn experiment(&self, model: Model) -> Option<&Experiment> {
-        self.experiments.iter().find(|e| e.model == model)
+        self.experiments
+            .iter()
+            .find(|e| e.model == model && e.is_main())
     }
 
-    /// Every model with a sweep in this study.
+    /// Every model with a main sweep in this study.
     pub fn models(&self) -> Vec<Model> {
-        self.experiments.iter().map(|e| e.model).collect()
+        self.experiments
+            .iter()
+            .filter(|e| e.is_main())
+            .map(|e| e.model)
+            .collect()
     }
 }
 

@@ -27,6 +27,15 @@ use crate::model::Model;
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
+/// Colour of a sweep in every figure (a size-matched CA companion in sky blue).
+pub fn color_of(d: &MethodData) -> RGBColor {
+    if d.exp.is_main() {
+        color(d.model())
+    } else {
+        colors::SKY
+    }
+}
+
 /// Colour of a model in every figure.
 pub fn color(m: Model) -> RGBColor {
     match m.name() {
@@ -78,12 +87,16 @@ fn missing(names: &[&str]) -> String {
     }
 }
 
-fn vs_theta(methods: &[&MethodData], f: impl Fn(&ThetaMean) -> (f64, f64)) -> Vec<Series> {
+fn vs_theta(
+    a: &Analysis,
+    methods: &[&MethodData],
+    f: impl Fn(&ThetaMean) -> (f64, f64),
+) -> Vec<Series> {
     methods
         .iter()
         .map(|d| Series {
-            name: label(d.model()).to_string(),
-            color: color(d.model()),
+            name: a.label_of(d),
+            color: color_of(d),
             marker: marker(d.model()),
             pts: d
                 .means
@@ -98,7 +111,11 @@ fn vs_theta(methods: &[&MethodData], f: impl Fn(&ThetaMean) -> (f64, f64)) -> Ve
         .collect()
 }
 
-fn vs_rho(methods: &[&MethodData], f: impl Fn(&ThetaMean) -> (f64, f64)) -> Vec<Series> {
+fn vs_rho(
+    a: &Analysis,
+    methods: &[&MethodData],
+    f: impl Fn(&ThetaMean) -> (f64, f64),
+) -> Vec<Series> {
     methods
         .iter()
         .map(|d| {
@@ -112,8 +129,8 @@ fn vs_rho(methods: &[&MethodData], f: impl Fn(&ThetaMean) -> (f64, f64)) -> Vec<
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             Series {
-                name: label(d.model()).to_string(),
-                color: color(d.model()),
+                name: a.label_of(d),
+                color: color_of(d),
                 marker: marker(d.model()),
                 pts,
                 line: true,
@@ -125,7 +142,12 @@ fn vs_rho(methods: &[&MethodData], f: impl Fn(&ThetaMean) -> (f64, f64)) -> Vec<
 /// The regime marks of every model, and the regime letters of the first.
 fn regime_marks(a: &Analysis, y: (f64, f64)) -> (Vec<VMark>, Vec<Label>) {
     let mut marks = Vec::new();
-    for d in &a.methods {
+    // The main sweeps of CA and CD (the paper's two methods); regimes.csv has every sweep.
+    for d in a
+        .methods
+        .iter()
+        .filter(|d| d.exp.is_main() && ["ca", "cd"].contains(&d.model().name()))
+    {
         for t in &d.transitions {
             if let Some(x) = t.value {
                 marks.push(VMark {
@@ -182,7 +204,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         ylabel: "ρ".into(),
         x: THETA_AXIS,
         y: (0.3, 0.95),
-        series: vs_theta(&ca, rho),
+        series: vs_theta(a, &ca, rho),
         hlines: refs.clone(),
         ..Default::default()
     };
@@ -192,7 +214,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             "Fig. 6: solid fraction vs θc{}",
             missing(&["cd", "ca-relax"])
         ),
-        series: vs_theta(&ms, rho),
+        series: vs_theta(a, &ms, rho),
         ..c
     };
     files.extend(save(dir, "fig06_rho_theta", &plot::xy_svg(&c)?, sc)?);
@@ -213,7 +235,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         ylabel: "z".into(),
         x: THETA_AXIS,
         y: all_y(&z),
-        series: vs_theta(&ms, z),
+        series: vs_theta(a, &ms, z),
         hlines: vec![(4.0, "z = 4".into())],
         ..Default::default()
     };
@@ -225,7 +247,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         ylabel: "a".into(),
         x: THETA_AXIS,
         y: (y0.min(0.0), y1.max(0.72)),
-        series: vs_theta(&ms, an),
+        series: vs_theta(a, &ms, an),
         hlines: vec![(2.0 / 3.0, "a = 2/3 (p = cos θ / 2)".into())],
         legend_upper_left: true,
         ..Default::default()
@@ -239,7 +261,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         ylabel: "θf (degrees)".into(),
         x: THETA_AXIS,
         y: (y0.min(thf90 - 1.0), y1.max(46.0)),
-        series: vs_theta(&ms, tf),
+        series: vs_theta(a, &ms, tf),
         hlines: vec![(thf90, format!("θf = {thf90:.1}° (p = cos θ / 2)"))],
         ..Default::default()
     };
@@ -306,7 +328,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         format!("Fig. 11: coordination number vs ρ{miss}"),
         "z",
         (y0, y1 + 0.15 * (y1 - y0)),
-        vs_rho(&ms, z),
+        vs_rho(a, &ms, z),
         vec![(4.0, "z = 4".into())],
     );
     let mut c = c;
@@ -317,7 +339,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         format!("Fig. 12: anisotropy vs ρ{miss}"),
         "a",
         (y0.min(0.0), y1 + 0.15 * (y1 - y0)),
-        vs_rho(&ms, an),
+        vs_rho(a, &ms, an),
         vec![],
     );
     files.extend(save(dir, "fig12_a_rho", &plot::xy_svg(&c)?, sc)?);
@@ -326,7 +348,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         format!("Fig. 13: principal direction θf vs ρ{miss}"),
         "θf (degrees)",
         (y0, y1 + 0.15 * (y1 - y0)),
-        vs_rho(&ms, tf),
+        vs_rho(a, &ms, tf),
         vec![],
     );
     c.legend_upper_left = true;
@@ -353,7 +375,13 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 .filter(|v| v.is_finite())
                 .fold(0.0f64, f64::max);
             let y = (0.0, (hi * 1.2).max(0.05));
-            let mut c = xy_rho(format!("P{q}"), &format!("P{q}"), y, vs_rho(&ms, f), vec![]);
+            let mut c = xy_rho(
+                format!("P{q}"),
+                &format!("P{q}"),
+                y,
+                vs_rho(a, &ms, f),
+                vec![],
+            );
             c.legend_upper_left = q >= 4;
             plot::draw_xy(area, &c, 13)?;
         }
@@ -381,8 +409,8 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             for d in &a.methods {
                 if let Some(m) = d.nearest_rho(target) {
                     groups.push((
-                        format!("{} θc={}° ρ={:.3}", label(d.model()), m.theta_c, m.rho.mean),
-                        color(d.model()),
+                        format!("{} θc={}° ρ={:.3}", a.label_of(d), m.theta_c, m.rho.mean),
+                        color_of(d),
                         (1..=6)
                             .map(|q| (m.p[q].mean, m.p[q].se))
                             .collect::<Vec<_>>(),

@@ -101,17 +101,19 @@ pub fn write_outputs(
 ) -> Result<Vec<PathBuf>, CliError> {
     let mut files = Vec::new();
     for d in &a.methods {
-        let p = out.join(format!("means_{}.csv", d.model().name()));
+        let p = out.join(format!("means_{}.csv", d.exp.tag));
         let f = std::fs::File::create(&p)
             .map_err(|e| CliError::runtime(format!("{}: {e}", p.display())))?;
-        stats::write_means(std::io::BufWriter::new(f), d.model(), &d.means)?;
+        stats::write_means(std::io::BufWriter::new(f), &d.exp.tag, d.model(), &d.means)?;
         files.push(p);
     }
     let rows: Vec<Vec<String>> = a.methods.iter().flat_map(report::regime_rows).collect();
     files.push(write_csv(
         &out.join("regimes.csv"),
         &strings(&[
+            "sweep",
             "model",
+            "particles",
             "transition",
             "paper_rho",
             "rho",
@@ -147,7 +149,9 @@ pub fn write_outputs(
             if let Some(m) = d.nearest_rho(t) {
                 let mut r = vec![
                     format!("{t}"),
+                    d.exp.tag.clone(),
                     d.model().name().to_string(),
+                    d.exp.particles.to_string(),
                     format!("{}", m.theta_c),
                     format!("{}", m.rho.mean),
                     format!("{}", m.rho.se),
@@ -160,7 +164,15 @@ pub fn write_outputs(
             }
         }
     }
-    let mut h = strings(&["target_rho", "model", "theta_c", "rho", "rho_se"]);
+    let mut h = strings(&[
+        "target_rho",
+        "sweep",
+        "model",
+        "particles",
+        "theta_c",
+        "rho",
+        "rho_se",
+    ]);
     for q in 0..8 {
         h.push(format!("p{q}"));
         h.push(format!("p{q}_se"));

@@ -99,6 +99,8 @@ pub mod colors {
     pub const GREEN: RGBColor = RGBColor(0, 158, 115);
     /// Reference lines.
     pub const GREY: RGBColor = RGBColor(110, 110, 110);
+    /// A size-matched CA companion sweep.
+    pub const SKY: RGBColor = RGBColor(86, 180, 233);
     /// Other.
     pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
 }

@@ -97,6 +97,8 @@ pub fn report(a: &Analysis, wall: &str) -> String {
     let ca = a.named("ca");
     let cd = a.named("cd");
     let relax = a.named("ca-relax");
+    // CD is compared with the CA beds of its own size (a companion sweep when they differ).
+    let ca_cd = cd.and_then(|d| a.ca_for(d));
     let mut lines: Vec<Line> = Vec::new();
     let missing = |what: &str, paper: &str| Line {
         what: what.into(),
@@ -164,7 +166,7 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             });
         }
     }
-    match (ca, cd) {
+    match (ca_cd, cd) {
         (Some(_), Some(cd)) => {
             if let Some(m) = cd.nearest_theta(50.0) {
                 lines.push(Line {
@@ -179,7 +181,7 @@ pub fn report(a: &Analysis, wall: &str) -> String {
     }
     // Delta rho of CD and CA-relax against CA.
     for (name, other) in [("CD", cd), ("CA relaxed by CD", relax)] {
-        let (Some(ca), Some(o)) = (ca, other) else {
+        let (Some(ca), Some(o)) = (other.and_then(|o| a.ca_for(o)), other) else {
             lines.push(missing(
                 &format!("θc of the largest Δρ = ρ({name}) − ρ(CA)"),
                 "≈ 50° (0.45 → 0.6)",
@@ -244,7 +246,7 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             });
         }
     }
-    match (ca, cd) {
+    match (ca_cd, cd) {
         (Some(ca), Some(cd)) => {
             let p1 = points(&ca.groups);
             let p2 = points(&cd.groups);
@@ -406,7 +408,7 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             comment: String::new(),
         });
     }
-    match (ca, cd) {
+    match (ca_cd, cd) {
         (Some(ca), Some(cd)) => {
             for t in [0.0, 90.0] {
                 if let (Some(x), Some(y)) = (ca.at(t), cd.at(t)) {
@@ -520,7 +522,7 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             None => lines.push(missing(&format!("ρ of the largest P3, {name}"), "≈ 0.7")),
         }
     }
-    match (ca, cd) {
+    match (ca_cd, cd) {
         (Some(ca), Some(cd)) => {
             let p1 = points(&ca.groups);
             let p2 = points(&cd.groups);
@@ -682,7 +684,7 @@ fn files_table(a: &Analysis) -> String {
     let _ = writeln!(o, "| file | what |");
     let _ = writeln!(o, "| --- | --- |");
     for d in &a.methods {
-        let n = d.model().name();
+        let n = &d.exp.tag;
         let _ = writeln!(
             o,
             "| runs_{n}.csv | one row per {} bed (model.rs columns) |",
@@ -718,7 +720,9 @@ pub fn regime_rows(d: &MethodData) -> Vec<Vec<String>> {
         .zip(d.transitions.iter())
         .map(|(t, e)| {
             vec![
+                d.exp.tag.clone(),
                 d.model().name().to_string(),
+                d.exp.particles.to_string(),
                 t.label().to_string(),
                 format!("{}", t.paper()),
                 e.value.map_or("NaN".into(), |v| format!("{v}")),

@@ -26,9 +26,9 @@ pub fn relative_cost(model: Model) -> f64 {
     }
 }
 
-/// The per-run CSV of `model` in `out`.
-pub fn runs_path(out: &Path, model: Model) -> PathBuf {
-    out.join(format!("runs_{}.csv", model.name()))
+/// The per-run CSV of the experiment tagged `tag` in `out`.
+pub fn runs_path(out: &Path, tag: &str) -> PathBuf {
+    out.join(format!("runs_{tag}.csv"))
 }
 
 /// What [`run_study`] did.
@@ -62,7 +62,7 @@ pub fn run_study(
     let mut todo: Vec<(usize, RunSpec)> = Vec::new();
     for (si, e) in cfg.experiments.iter().enumerate() {
         let planned = e.jobs();
-        let path = runs_path(out, e.model);
+        let path = runs_path(out, &e.tag);
         let (store, opened) = RunStore::open(&path, e.model, &planned, resume)?;
         if opened.dropped_bytes > 0 {
             report.dropped.push((path.clone(), opened.dropped_bytes));

@@ -309,7 +309,12 @@ pub fn arg_extreme(pts: &[(f64, f64)], min: bool) -> Option<(f64, f64)> {
 
 /// The columns of a means file (for every quantity `x`: `x` = mean, `x_se` = standard error).
 pub fn means_header(model: Model) -> Vec<String> {
-    let mut h: Vec<String> = vec!["model".into(), "theta_c".into(), "runs".into()];
+    let mut h: Vec<String> = vec![
+        "sweep".into(),
+        "model".into(),
+        "theta_c".into(),
+        "runs".into(),
+    ];
     let mut q = vec!["rho", "z", "a", "theta_f"]
         .into_iter()
         .map(String::from)
@@ -325,13 +330,19 @@ pub fn means_header(model: Model) -> Vec<String> {
     h
 }
 
-/// Writes a means file: one row per angle, [`means_header`] columns.
-pub fn write_means<W: Write>(w: W, model: Model, m: &[ThetaMean]) -> Result<(), CliError> {
+/// Writes a means file of the sweep tagged `tag`: one row per angle, [`means_header`] columns.
+pub fn write_means<W: Write>(
+    w: W,
+    tag: &str,
+    model: Model,
+    m: &[ThetaMean],
+) -> Result<(), CliError> {
     let err = |e: csv::Error| CliError::runtime(format!("writing means: {e}"));
     let mut w = csv::Writer::from_writer(w);
     w.write_record(means_header(model)).map_err(err)?;
     for t in m {
         let mut r = vec![
+            tag.to_string(),
             model.name().to_string(),
             format!("{}", t.theta_c),
             t.runs.to_string(),
