@@ -175,16 +175,36 @@ pub fn save(bed: &BedRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
     Ok(n)
 }
 
-/// Restores a snapshot into caller storage made for `layout` (its capacity must hold the saved
-/// disks). The arrays and `state` are written only when every check has passed.
-pub fn restore<'a>(
-    bytes: &[u8],
-    state: &'a mut BedState,
-    disks: &'a mut [Disk],
-    next: &'a mut [u32],
-    grid: &'a mut [u32],
-    layout: &Layout,
-) -> Result<BedMut<'a>, Error> {
+/// What a snapshot holds, read and checked by [`info`] without writing anything.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Info {
+    /// Kind of bed ([`KIND_CA`]).
+    pub kind: u32,
+    /// The definition the saved bed was made from.
+    pub def: BedDef,
+    /// Disks in the saved bed, base included: the smallest capacity it can be restored into.
+    pub len: usize,
+    /// Capacity of the saved bed, base included.
+    pub capacity: usize,
+}
+
+/// Everything [`restore`] needs from the bytes, all checked.
+struct Parsed {
+    info: Info,
+    n_base: u32,
+    draws: [u64; 3],
+    counters: [u64; 8],
+    /// Byte offset of the first disk.
+    disks_at: usize,
+}
+
+/// Reads and checks a snapshot: format, checksum, definition, counts and every disk. `Ok` means
+/// [`restore`] succeeds into any storage made for `info.def` with room for `info.len` disks.
+pub fn info(bytes: &[u8]) -> Result<Info, Error> {
+    parse(bytes).map(|p| p.info)
+}
+
+fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     let mut r = Reader { buf: bytes, at: 0 };
     if r.take::<8>()? != MAGIC
         || r.u32()? != VERSION
@@ -234,7 +254,7 @@ pub fn restore<'a>(
         bottom,
     };
     def.validate().map_err(|_| Error::BadSnapshot)?;
-    let (_cap, _ncol, _nrow) = (r.u32()?, r.u32()?, r.u32()?);
+    let (cap, _ncol, _nrow) = (r.u32()?, r.u32()?, r.u32()?);
     let (len, n_base) = (r.u32()?, r.u32()?);
     let _pad = r.u32()?;
     let draws = [r.u64()?, r.u64()?, r.u64()?];
@@ -243,9 +263,75 @@ pub fn restore<'a>(
         *v = r.u64()?;
     }
     let ndisks = (plen - FIXED_PAYLOAD) / 24;
-    if ndisks != len as usize || n_base as usize != def.base_count() || len < n_base {
+    if ndisks != len as usize
+        || n_base as usize != def.base_count()
+        || len < n_base
+        || cap < len
+        || cap as usize > crate::storage::MAX_CAPACITY
+    {
         return Err(Error::BadSnapshot);
     }
+    // Check every disk: finite, inside the width, and of a radius the definition allows (the
+    // base row exactly where `BedMut::init` puts it). A radius outside the definition's range
+    // would make every neighbourhood query around that disk scan a box of its size: a forged
+    // snapshot with r = 1e300 hung the invariant check and the metrics (fuzz finding F3).
+    //
+    // Heights are bounded too: disk i rests on a disk j < i (or the base or the floor), so
+    // -dmax <= y_i <= (i + 1) dmax in any bed granbed builds. A forged disk at y = 1e91 made
+    // every top-down column scan start 2^63 rows up (fuzz finding F6).
+    let disks_at = r.at;
+    let rb = def.base_radius;
+    let dmax = 2.0 * def.max_radius();
+    for i in 0..ndisks {
+        let k = Disk {
+            x: r.f64()?,
+            y: r.f64()?,
+            r: r.f64()?,
+        };
+        let ok = if i < n_base as usize {
+            k.x == (2 * i + 1) as f64 * rb && k.y == 0.0 && k.r == rb
+        } else {
+            k.x.is_finite()
+                && k.y.is_finite()
+                && k.y >= -dmax
+                && k.y <= (i + 1) as f64 * dmax
+                && k.r >= def.radius
+                && k.r <= def.radius_max.max(def.radius)
+                && k.x >= 0.0
+                && k.x <= def.width
+        };
+        if !ok {
+            return Err(Error::BadSnapshot);
+        }
+    }
+    Ok(Parsed {
+        info: Info {
+            kind: KIND_CA,
+            def,
+            len: len as usize,
+            capacity: cap as usize,
+        },
+        n_base,
+        draws,
+        counters: cv,
+        disks_at,
+    })
+}
+
+/// Restores a snapshot into caller storage made for `layout` (its capacity must hold the saved
+/// disks). The arrays and `state` are written only when every check has passed.
+pub fn restore<'a>(
+    bytes: &[u8],
+    state: &'a mut BedState,
+    disks: &'a mut [Disk],
+    next: &'a mut [u32],
+    grid: &'a mut [u32],
+    layout: &Layout,
+) -> Result<BedMut<'a>, Error> {
+    let p = parse(bytes)?;
+    let (def, len, ndisks) = (p.info.def, p.info.len as u32, p.info.len);
+    let seed = def.seed;
+    let (draws, cv) = (p.draws, p.counters);
     // The target storage: same definition, room for every saved disk.
     let mut st = BedState::new(&def, layout).map_err(|_| Error::BadSnapshot)?;
     if (len as usize) > layout.capacity {
@@ -257,23 +343,8 @@ pub fn restore<'a>(
     {
         return Err(Error::StorageTooSmall);
     }
-    // Read and check every disk before writing any.
-    let start = r.at;
-    for _ in 0..ndisks {
-        let k = Disk {
-            x: r.f64()?,
-            y: r.f64()?,
-            r: r.f64()?,
-        };
-        if !(k.x.is_finite() && k.y.is_finite() && k.r.is_finite() && k.r > 0.0)
-            || k.x < 0.0
-            || k.x > def.width
-        {
-            return Err(Error::BadSnapshot);
-        }
-    }
     st.len = len;
-    st.n_base = n_base;
+    st.n_base = p.n_base;
     st.drop = Stream::at(seed, rng::DROP, draws[0]);
     st.radius = Stream::at(seed, rng::RADIUS, draws[1]);
     st.tie = Stream::at(seed, rng::TIE, draws[2]);
@@ -290,7 +361,7 @@ pub fn restore<'a>(
     // All checks passed: write.
     let mut r = Reader {
         buf: bytes,
-        at: start,
+        at: p.disks_at,
     };
     for slot in disks[..ndisks].iter_mut() {
         *slot = Disk {
