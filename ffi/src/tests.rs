@@ -734,7 +734,11 @@ fn snapshots_restore_into_fresh_memory_and_continue_bit_for_bit() {
         assert_eq!(r.cast::<c_void>(), fresh.ptr());
         assert_eq!(hash(r), h);
         assert_eq!(gb_bed_deposit(r, N - N / 3), GbStatus::Ok);
-        assert_eq!(hash(r), kernel_reference(N).0, "restored run continues bit for bit");
+        assert_eq!(
+            hash(r),
+            kernel_reference(N).0,
+            "restored run continues bit for bit"
+        );
         // A larger capacity continues the same way.
         assert_eq!(
             gb_bed_snapshot_restore_size(snap.as_ptr().cast(), snap.len(), cap + 7, &mut bytes),
@@ -785,7 +789,11 @@ fn bad_snapshots_are_refused_and_the_target_is_untouched() {
             0,
             GbStatus::BadSnapshot,
         ),
-        (snap.clone(), base(&d) + N / 2 - 1, GbStatus::CapacityExceeded),
+        (
+            snap.clone(),
+            base(&d) + N / 2 - 1,
+            GbStatus::CapacityExceeded,
+        ),
         (snap.clone(), usize::MAX, GbStatus::InvalidArgument),
     ];
     for (bytes, cap, want) in &cases {
@@ -808,7 +816,11 @@ fn bad_snapshots_are_refused_and_the_target_is_untouched() {
         }
         assert_eq!(n, 77);
         assert_eq!(sentinel, 0x77usize as *mut GbBed);
-        assert_eq!((hash(lb), live.bytes()), (h, before.clone()), "target touched");
+        assert_eq!(
+            (hash(lb), live.bytes()),
+            (h, before.clone()),
+            "target touched"
+        );
     }
     // Safety: NULLs and short buffers are refused before anything is read or written.
     unsafe {

@@ -20,6 +20,11 @@
 //! step calls next to `gb_bed_deposit`) and another base snapshot in [`snapshot`]; the checks
 //! stay the same.
 
+// The helpers take `GbBed*` values the harness itself got from `gb_bed_init` or a restore, over
+// memory it owns (`Mem`), exactly as a C caller would; marking each `unsafe` would only move the
+// same promise one level up.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
+
 use core::ffi::c_void;
 use core::ptr::{null, null_mut};
 use granbed_ffi::bed::*;

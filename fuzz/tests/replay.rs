@@ -109,7 +109,6 @@ fn f2_walled_bed_envelope_minimum_is_finite() {
 /// Fuzz finding F1: an empty floor bed reported h_max = -inf, below h_min = 0.
 #[test]
 fn f1_empty_floor_bed_h_max_is_the_floor() {
-    use granbed_ffi::bed::*;
     use granbed_ffi::def::*;
     use granbed_ffi::metrics::*;
     let mut d = gb_bed_def_default();

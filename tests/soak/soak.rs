@@ -48,8 +48,13 @@ impl Storage {
         BedRef::new(&self.st, &self.disks, &self.next, &self.grid).expect("view")
     }
     fn bed_mut(&mut self) -> BedMut<'_> {
-        BedMut::attach(&mut self.st, &mut self.disks, &mut self.next, &mut self.grid)
-            .expect("attach")
+        BedMut::attach(
+            &mut self.st,
+            &mut self.disks,
+            &mut self.next,
+            &mut self.grid,
+        )
+        .expect("attach")
     }
     /// Addresses and lengths of the arrays: equal before and after means nothing was
     /// reallocated.
@@ -153,7 +158,11 @@ fn main() {
                 } = &mut b;
                 snapshot::restore(&snap[..w], st, d, next, grid, &layout).expect("restore");
             }
-            assert_eq!(b.bed().state_hash(), a.bed().state_hash(), "round trip at {done}");
+            assert_eq!(
+                b.bed().state_hash(),
+                a.bed().state_hash(),
+                "round trip at {done}"
+            );
             assert_eq!(b.footprint(), fb, "restore target moved or grew");
             assert_eq!(snap.as_ptr() as usize, snap_at, "snapshot buffer moved");
             round_trips += 1;
@@ -184,7 +193,11 @@ fn main() {
     }
     b.bed_mut().deposit(disks).expect("deposit");
     let one_s = t1.elapsed().as_secs_f64();
-    assert_eq!(b.bed().state_hash(), hash, "chunked run differs from one call");
+    assert_eq!(
+        b.bed().state_hash(),
+        hash,
+        "chunked run differs from one call"
+    );
     let m = metrics::measure(&a.bed(), &MetricsDef::default()).expect("measure");
     let c = a.bed().state().counters();
     println!(
