@@ -45,8 +45,9 @@ FUZZ_FLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing \
 -Cllvm-args=-simplifycfg-branch-fold-threshold=0 -Zsanitizer=address \
 -Cllvm-args=-sanitizer-coverage-stack-depth -Cdebug-assertions"
-# --target keeps the flags off build scripts (what cargo-fuzz does); the same flags and target
-# directory as `cargo +nightly fuzz build`, so either reuses the other's build.
+# The flags cargo-fuzz 0.13.2 passes for `cargo fuzz build` (its src/project.rs; without -O, so
+# with debug assertions and overflow checks); --target keeps them off build scripts, as
+# cargo-fuzz does. Saves installing cargo-fuzz (3.5 min) on every CI machine.
 RUSTFLAGS="$FUZZ_FLAGS" cargo +nightly build -q --manifest-path fuzz/Cargo.toml --target "$TRIPLE" \
   --release --config 'profile.release.debug="line-tables-only"' --bins
 BIN="fuzz/target/$TRIPLE/release"
@@ -70,8 +71,10 @@ for t in defs sequence snapshot; do
   echo "[rel] $t: ${runs:-?} executions, $cov, no crash"
 done
 
-step "fuzz inputs replayed on stable (corpus and regressions, no libFuzzer)"
+step "fuzz inputs replayed on stable (corpus and regressions, no libFuzzer); fuzz crate fmt and clippy"
 cargo test -q --release --manifest-path fuzz/Cargo.toml
+cargo fmt --manifest-path fuzz/Cargo.toml -- --check
+cargo clippy -q --manifest-path fuzz/Cargo.toml --all-targets -- -D warnings
 
 step "done"
 echo "[rel] reliability checks passed in $(( $(date +%s) - T0 )) s"
