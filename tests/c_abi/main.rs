@@ -1230,3 +1230,29 @@ fn valgrind_reports_nothing() {
         "snapshot.c under valgrind:\n{snap}"
     );
 }
+
+/// `soak.c` (run by hand at 100 000 disks, docs/reliability.md) on a small scene, so that it
+/// keeps compiling and agreeing with the Rust API.
+#[test]
+fn c_soak_small_scene() {
+    let o = out("soak");
+    let exe = o.join("soak");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("tests/c_abi/soak.c"),
+        &exe,
+    );
+    let text = run_sanitized(&exe, &["3000", "100", "30", "1"]);
+    let want = granbed_tests::run(30.0, 1, 3000).hash;
+    let done = text
+        .lines()
+        .find(|l| l.starts_with("done: "))
+        .unwrap_or_else(|| panic!("no summary in:\n{text}"));
+    assert!(
+        done.contains(&format!("same hash 0x{want:016X}"))
+            && done.contains("3 snapshot round trips"),
+        "{done}"
+    );
+}
