@@ -132,3 +132,29 @@ fn golden_ca_hash_does_not_depend_on_the_call_pattern() {
         bed.bed().state_hash()
     );
 }
+
+/// Snapshot format stability: the version-1 snapshot of the golden scene has a pinned length and
+/// FNV-1a hash of its bytes. A format change must bump `snapshot::VERSION` (old snapshots are
+/// then refused as `BadSnapshot`, never misread) and pin new values here.
+#[cfg(feature = "snapshot")]
+#[test]
+#[cfg_attr(miri, ignore = "500-disk scene")]
+fn golden_ca_snapshot_bytes_are_pinned() {
+    const GOLDEN_CA_SNAPSHOT_LEN: usize = 12_980;
+    const GOLDEN_CA_SNAPSHOT_FNV: u64 = 0x2442_1C90_CC82_717B;
+    let g = &scenes()[0];
+    let bed = HeapBed::filled(&g.def, g.disks);
+    let mut buf = vec![0u8; granbed::snapshot::size(&bed.bed())];
+    let n = granbed::snapshot::save(&bed.bed(), &mut buf).unwrap();
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in &buf[..n] {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    assert_eq!(
+        (n, h),
+        (GOLDEN_CA_SNAPSHOT_LEN, GOLDEN_CA_SNAPSHOT_FNV),
+        "got len {n} fnv 0x{h:016X} (snapshot format version {})",
+        granbed::snapshot::VERSION
+    );
+}
