@@ -14,6 +14,8 @@
 //!   discriminant read as a Rust enum would be undefined behaviour.
 //! - Beds live in memory the caller owns: `gb_bed_size()` + `gb_bed_align()` say how much,
 //!   `gb_bed_init()` places a bed there. The library never allocates.
+//! - Snapshots (`gb_bed_snapshot_*`, `snapshot.rs`) are byte buffers the caller owns; a restore
+//!   places a bed like `gb_bed_init` and writes nothing unless the whole snapshot checks out.
 //! - Every fallible function returns a `GbStatus` (0 = `GB_STATUS_OK`). Outputs are written
 //!   only on success, and a failed call leaves the bed unchanged.
 //!
