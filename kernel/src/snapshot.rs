@@ -271,6 +271,20 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     {
         return Err(Error::BadSnapshot);
     }
+    // The counters of a bed granbed built: the final outcomes add up to the deposited disks,
+    // at most every deposited disk rolled, and each fell off its pivot fewer than 2^32 times
+    // (deposition caps its events far lower). Forged counters of u64::MAX overflowed the next
+    // addition, a panic in builds with overflow checks (fuzz finding F8).
+    let deposited = (len - n_base) as u64;
+    let finals = [cv[0], cv[1], cv[2], cv[3], cv[4], cv[7]]
+        .iter()
+        .try_fold(0u64, |a, &v| a.checked_add(v));
+    if finals != Some(deposited)
+        || cv[5] > deposited
+        || cv[6] > deposited.saturating_mul(u32::MAX as u64)
+    {
+        return Err(Error::BadSnapshot);
+    }
     // Check every disk: finite, inside the width, and of a radius the definition allows (the
     // base row exactly where `BedMut::init` puts it). A radius outside the definition's range
     // would make every neighbourhood query around that disk scan a box of its size: a forged

@@ -119,9 +119,18 @@ pub fn check_bed(bed: &BedRef<'_>) -> Result<(), Error> {
         return Err(Error::Invariant(Invariant::Grid));
     }
     let c = st.counters();
-    let finals =
-        c.stuck_first + c.stuck_after_fall + c.stuck_second + c.local_min + c.floor + c.event_cap;
-    if finals != st.deposited() as u64 {
+    // Checked: a checker never panics, whatever the counters hold (fuzz finding F8).
+    let finals = [
+        c.stuck_first,
+        c.stuck_after_fall,
+        c.stuck_second,
+        c.local_min,
+        c.floor,
+        c.event_cap,
+    ]
+    .iter()
+    .try_fold(0u64, |a, &v| a.checked_add(v));
+    if finals != Some(st.deposited() as u64) {
         return Err(Error::Invariant(Invariant::Counters));
     }
     Ok(())
