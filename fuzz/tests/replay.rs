@@ -319,3 +319,60 @@ fn f7_measure_refuses_an_endless_envelope() {
         assert_eq!(gb_bed_measure(b2, &md, &mut m), GbStatus::Ok);
     }
 }
+
+/// Fuzz finding F8: forged counters of u64::MAX were accepted, and the next sum of them (in
+/// `check_bed`, or in deposition's counter update) overflowed: a panic, so an abort, in builds
+/// with overflow checks. Counters must now add up to the deposited disks, with `rolled` at most
+/// that, and `check_bed` sums with checked arithmetic.
+#[test]
+fn f8_forged_counters_are_refused() {
+    use granbed_ffi::bed::*;
+    use granbed_ffi::def::*;
+    use granbed_ffi::snapshot::*;
+    use granbed_ffi::status::GbStatus;
+    let mut d = gb_bed_def_default();
+    d.width = 8.0;
+    let (_m, b) = granbed_fuzz::init(&d, 8 + 30).unwrap();
+    // Safety: live bed.
+    assert_eq!(unsafe { gb_bed_deposit(b, 30) }, GbStatus::Ok);
+    let good = granbed_fuzz::save(b);
+    // Counters follow the header (32 bytes), the definition (40 + 8 + 12), the layout and
+    // counts (12 + 12) and the draw counts (24): stuck_first, stuck_after_fall, stuck_second,
+    // local_min, floor, rolled, fell_off, event_cap.
+    const COUNTERS: usize = 32 + 60 + 24 + 24;
+    let field = |s: &[u8], k: usize| {
+        u64::from_le_bytes(
+            s[COUNTERS + 8 * k..COUNTERS + 8 * k + 8]
+                .try_into()
+                .unwrap(),
+        )
+    };
+    let forge = |edits: &[(usize, u64)]| {
+        let mut s = good.clone();
+        for &(k, v) in edits {
+            s[COUNTERS + 8 * k..COUNTERS + 8 * k + 8].copy_from_slice(&v.to_le_bytes());
+        }
+        granbed_fuzz::fix_checksum(&mut s);
+        let mut need = 77;
+        // Safety: live slice and local.
+        let r = unsafe { gb_bed_snapshot_restore_size(s.as_ptr().cast(), s.len(), 0, &mut need) };
+        (r, s)
+    };
+    let total: u64 = [0, 1, 2, 3, 4, 7].iter().map(|&k| field(&good, k)).sum();
+    assert_eq!(total, 30, "the counters of the saved bed add up");
+    for edits in [
+        vec![(0, u64::MAX)],
+        vec![(0, u64::MAX), (1, 1 + field(&good, 1))],
+        vec![(4, field(&good, 4) + 1)],
+        vec![(5, 31)],
+        vec![(6, u64::MAX)],
+    ] {
+        assert_eq!(forge(&edits).0, GbStatus::BadSnapshot, "{edits:?}");
+    }
+    // Consistent counters (one disk moved from stuck_first to floor) are a possible bed.
+    let moved = [(0, field(&good, 0) - 1), (4, field(&good, 4) + 1)];
+    let (r, s) = forge(&moved);
+    assert_eq!(r, GbStatus::Ok);
+    let (_m2, rb) = granbed_fuzz::restore_fresh(&s, 0).unwrap();
+    granbed_fuzz::check_live(rb, "moved counter");
+}
