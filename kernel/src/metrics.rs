@@ -290,7 +290,11 @@ pub fn envelope_at(bed: &BedRef<'_>, x: f64, skip: usize) -> f64 {
             } else {
                 x - d.x
             };
-            if dx.abs() <= d.r {
+            // The edge counts with a rounding slack: at the tangent point of two touching disks
+            // (the base row), `dx` can exceed both radii by an ulp, and the envelope there was
+            // -inf (fuzz finding F9, docs/reliability.md).
+            let slack = 1e-12 * d.r + 4.0 * f64::EPSILON * x.abs().max(d.x.abs());
+            if dx.abs() <= d.r + slack {
                 let h = d.y + libm::sqrt((d.r * d.r - dx * dx).max(0.0));
                 if h > *best {
                     *best = h;
