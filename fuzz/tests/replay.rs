@@ -376,3 +376,42 @@ fn f8_forged_counters_are_refused() {
     let (_m2, rb) = granbed_fuzz::restore_fresh(&s, 0).unwrap();
     granbed_fuzz::check_live(rb, "moved counter");
 }
+
+/// Fuzz finding F9: at the tangent point of two touching base disks the envelope was -inf when
+/// rounding made the point miss both disks by an ulp (base radius 0.05, 0.1, ...), so h_min was
+/// -inf and the bed had no density band. Disk edges now count with a rounding slack.
+#[test]
+fn f9_envelope_at_tangent_points_is_finite() {
+    use granbed_ffi::def::*;
+    use granbed_ffi::metrics::*;
+    use granbed_ffi::status::GbStatus;
+    let mut failures = Vec::new();
+    for rb in [0.05, 0.1, 0.15, 0.3, 0.35, 0.45, 0.5, 0.7] {
+        for n in [5usize, 8, 13, 32, 57, 100] {
+            let mut d = gb_bed_def_default();
+            d.base_radius = rb;
+            d.width = 2.0 * rb * n as f64;
+            d.radius = 0.05;
+            d.radius_max = 0.05;
+            let mut base = 0;
+            // Safety: live locals.
+            if unsafe { gb_bed_def_base_count(&d, &mut base) } != GbStatus::Ok {
+                continue;
+            }
+            let (_m, b) = granbed_fuzz::init(&d, base + 1).unwrap();
+            // Safety: GbMetrics is plain numbers; zeroed is a valid value. Live bed and locals.
+            let m = unsafe {
+                let mut m = core::mem::zeroed::<GbMetrics>();
+                assert_eq!(
+                    gb_bed_measure(b, &gb_metrics_def_default(), &mut m),
+                    GbStatus::Ok
+                );
+                m
+            };
+            if !(m.h_min.is_finite() && m.h_min <= m.h_mean && m.h_mean <= m.h_max) {
+                failures.push((rb, n, m.h_min, m.h_mean));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "base row envelopes: {failures:?}");
+}
