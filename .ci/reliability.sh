@@ -44,10 +44,11 @@ FUZZ_FLAGS="-Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-level=4 \
 -Cllvm-args=-sanitizer-coverage-inline-8bit-counters -Cllvm-args=-sanitizer-coverage-pc-table \
 -Cllvm-args=-sanitizer-coverage-trace-compares --cfg fuzzing \
 -Cllvm-args=-simplifycfg-branch-fold-threshold=0 -Zsanitizer=address \
--Cllvm-args=-sanitizer-coverage-stack-depth -Cdebug-assertions"
-# The flags cargo-fuzz 0.13.2 passes for `cargo fuzz build` (its src/project.rs; without -O, so
-# with debug assertions and overflow checks); --target keeps them off build scripts, as
-# cargo-fuzz does. Saves installing cargo-fuzz (3.5 min) on every CI machine.
+-Cllvm-args=-sanitizer-coverage-stack-depth -Cdebug-assertions -Ccodegen-units=1"
+# The flags cargo-fuzz 0.13.2 passes for `cargo fuzz build` (its src/project.rs, in its order;
+# without -O, so with debug assertions and overflow checks), and its ASAN_OPTIONS at run time;
+# --target keeps the flags off build scripts, as cargo-fuzz does. Saves installing cargo-fuzz
+# (3.5 min) on every CI machine.
 RUSTFLAGS="$FUZZ_FLAGS" cargo +nightly build -q --manifest-path fuzz/Cargo.toml --target "$TRIPLE" \
   --release --config 'profile.release.debug="line-tables-only"' --bins
 BIN="fuzz/target/$TRIPLE/release"
@@ -58,7 +59,7 @@ trap 'rm -rf "$WORK"' EXIT
 for t in defs sequence snapshot; do
   mkdir -p "$WORK/corpus/$t" "$WORK/artifacts/$t"
   cp fuzz/corpus/$t/* "$WORK/corpus/$t/"
-  if ! "$BIN/$t" -max_total_time="${GB_FUZZ_SECONDS:-20}" -timeout=20 -rss_limit_mb=2048 \
+  if ! ASAN_OPTIONS=detect_odr_violation=0 "$BIN/$t" -max_total_time="${GB_FUZZ_SECONDS:-20}" -timeout=20 -rss_limit_mb=2048 \
       -artifact_prefix="$WORK/artifacts/$t/" -print_final_stats=1 "$WORK/corpus/$t" \
       > "$WORK/$t.log" 2>&1; then
     tail -n 60 "$WORK/$t.log"
