@@ -185,7 +185,7 @@ impl<'a> CdRef<'a> {
                 wb = bb.w;
             }
             let (nx, ny) = (c.nx, c.ny);
-            let un = nx * dvx + ny * dvy + qgap_for(u, c.gap);
+            let un = nx * dvx + ny * dvy + qgap_for(u, c.gap, ra + if rb > 0.0 { rb } else { ra });
             let ut = -ny * dvx + nx * dvy - ra * ba.w - rb * wb;
             let ur = ba.w - wb;
             let p = [c.pn, c.pt, c.m];

@@ -39,6 +39,8 @@ pub struct Body {
     pub fixed: u32,
     /// Reserved, 0.
     pub reserved: u32,
+    /// Solver scratch (body-space vector of the Krylov correction), meaningless outside a step.
+    pub(crate) work: [f64; 3],
 }
 
 impl Body {
@@ -52,6 +54,7 @@ impl Body {
         uy: 0.0,
         fixed: 0,
         reserved: 0,
+        work: [0.0; 3],
     };
     /// A fixed disk.
     pub const FIXED: Body = Body {
@@ -153,6 +156,13 @@ pub struct Slot {
     pub(crate) gap: f64,
     pub(crate) off: f64,
     pub(crate) p: [f64; 3],
+    /// Krylov correction: active components (bit 0 n, 1 t, 2 r), residual, direction, W·dir.
+    pub(crate) pbest: [f64; 3],
+    pub(crate) kmask: u32,
+    pub(crate) kx: [f64; 3],
+    pub(crate) kr: [f64; 3],
+    pub(crate) kd: [f64; 3],
+    pub(crate) kw: [f64; 3],
 }
 
 impl Slot {
@@ -183,6 +193,12 @@ impl Slot {
         gap: 0.0,
         off: 0.0,
         p: [0.0; 3],
+        pbest: [0.0; 3],
+        kmask: 0,
+        kx: [0.0; 3],
+        kr: [0.0; 3],
+        kd: [0.0; 3],
+        kw: [0.0; 3],
     };
 }
 

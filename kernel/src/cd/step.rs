@@ -42,6 +42,19 @@ pub(crate) fn cap(vx: f64, vy: f64, vmax: f64) -> (f64, f64) {
     }
 }
 
+/// `x` clamped to [-b, b] (`b >= 0`, possibly ∞); NaN passes through (never panics, unlike
+/// `f64::clamp`).
+#[inline(always)]
+fn clamp_sym(x: f64, b: f64) -> f64 {
+    if x > b {
+        b
+    } else if x < -b {
+        -b
+    } else {
+        x
+    }
+}
+
 /// How a solve ended.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Solved {
@@ -94,11 +107,21 @@ pub(crate) fn law_for(
     }
 }
 
+/// Relative gap below which a contact counts as touching: |g| <= TOUCH (r_a + r_b) gives no
+/// gap term (the contact is closed, its target is u_n = 0). Without this dead zone every
+/// resting contact would carry a round-off target g/h of either sign, which makes the
+/// sticking subproblem of a hyperstatic bed inconsistent (see `krylov`); 1e-6 matches the
+/// contact tolerance of `metrics`.
+pub(crate) const TOUCH: f64 = 1e-6;
+
 /// Gap term of q_n: an open contact may close within the step, not beyond (LMGC90 IQS); an
-/// overlap is pushed out within the step, at most at the push-out speed.
+/// overlap is pushed out within the step, at most at the push-out speed; a touching contact
+/// (|g| <= TOUCH (r_a + r_b)) has none.
 #[inline]
-pub(crate) fn qgap_for(u: &super::def::Units, gap: f64) -> f64 {
-    if gap >= 0.0 {
+pub(crate) fn qgap_for(u: &super::def::Units, gap: f64, rr: f64) -> f64 {
+    if gap.abs() <= TOUCH * rr {
+        0.0
+    } else if gap > 0.0 {
         gap / u.h
     } else {
         (gap / u.h).max(-u.push)
@@ -308,7 +331,7 @@ impl<'a> CdMut<'a> {
                 s.ii_b = ii_b;
                 s.prep = Block::for_pair(im_a, ii_a, s.ra, im_b, ii_b, s.rb).prepare();
                 s.law = law_for(&cd, &u, s.b, s.ra, s.rb);
-                s.qgap = qgap_for(&u, s.gap);
+                s.qgap = qgap_for(&u, s.gap, s.ra + if s.rb > 0.0 { s.rb } else { s.ra });
             }
         }
         if k > cap_n { Err(k) } else { Ok(k) }
@@ -443,6 +466,225 @@ impl<'a> CdMut<'a> {
         acc
     }
 
+    /// Block-Jacobi-preconditioned conjugate gradients on the current active set (see
+    /// `SolverDef::krylov`). Active components of the touching contacts (no gap term):
+    /// P_n > 0 gives n and t (t only with mu_s = ∞
+    /// or below the Coulomb bound) and r below the rolling bound. It solves W_AA δ = -u_A for
+    /// the correction δ, i.e. it drives the active relative velocities to zero: u_A = H_A V
+    /// lies in the range of W_AA = H_A M⁻¹ H_Aᵀ, so this singular (hyperstatic) system is
+    /// always consistent and CG converges on it; gap terms could make it inconsistent, which is
+    /// why closing and overlapping contacts are left to the sweeps. Matrix-free: W d = H M⁻¹ Hᵀ d through the bodies' scratch.
+    /// Impulses and velocities are updated as it goes, then projected on P_n >= 0,
+    /// |M| <= k P_n; the Gauss–Seidel sweeps that follow repair the active set and the gap terms.
+    /// Returns the reduction of the preconditioned residual norm (1 when it gave up).
+    // The negated comparisons are deliberate: they are true for NaN.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    fn krylov(slots: &mut [Slot], bodies: &mut [super::state::Body], iters: u32) -> f64 {
+        #[inline(always)]
+        fn masked(v: [f64; 3], m: u32) -> [f64; 3] {
+            [
+                if m & 1 != 0 { v[0] } else { 0.0 },
+                if m & 2 != 0 { v[1] } else { 0.0 },
+                if m & 4 != 0 { v[2] } else { 0.0 },
+            ]
+        }
+        #[inline(always)]
+        fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+            a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+        }
+        /// Inverse of the masked diagonal block (block-Jacobi preconditioner).
+        #[inline(always)]
+        fn precond(s: &Slot, r: [f64; 3]) -> [f64; 3] {
+            let b = s.prep.block();
+            let zn = r[0] / b.wnn;
+            match s.kmask {
+                0b111 => {
+                    let det = b.wtt * b.wrr - b.wtr * b.wtr;
+                    [
+                        zn,
+                        (b.wrr * r[1] - b.wtr * r[2]) / det,
+                        (b.wtt * r[2] - b.wtr * r[1]) / det,
+                    ]
+                }
+                0b101 => [zn, 0.0, r[2] / b.wrr],
+                0b011 => [zn, r[1] / b.wtt, 0.0],
+                _ => [zn, 0.0, 0.0],
+            }
+        }
+        let mut rz = 0.0;
+        for s in slots.iter_mut() {
+            let [pn, pt, m] = s.p;
+            let mut mask = 0u32;
+            if pn > 0.0 && s.qgap == 0.0 {
+                mask = 0b011;
+                if !(m.abs() >= s.law.k_roll * pn * (1.0 - 1e-12)) {
+                    mask |= 0b100;
+                }
+                if s.law.mu_s != f64::INFINITY && pt.abs() >= s.law.mu_s * pn * (1.0 - 1e-12) {
+                    mask &= !0b010;
+                }
+            }
+            s.kmask = mask;
+            s.kx = [0.0; 3];
+            if mask == 0 {
+                continue;
+            }
+            let u = Self::local_u(bodies, s);
+            let r = masked([-u[0], -u[1], -u[2]], mask);
+            let z = precond(s, r);
+            s.kr = r;
+            s.kd = z;
+            rz += dot(r, z);
+        }
+        if !(rz > 0.0 && rz.is_finite()) {
+            return 0.0;
+        }
+        let rz0 = rz;
+        let mut ok = true;
+        for _ in 0..iters {
+            for b in bodies.iter_mut() {
+                b.work = [0.0; 3];
+            }
+            let mut ddd = 0.0;
+            for s in slots.iter() {
+                if s.kmask != 0 {
+                    Self::scatter_work(bodies, s, s.kd);
+                    let b = s.prep.block();
+                    let d = s.kd;
+                    ddd += b.wnn * d[0] * d[0] + b.wtt * d[1] * d[1] + b.wrr * d[2] * d[2];
+                }
+            }
+            let mut dwd = 0.0;
+            for s in slots.iter_mut() {
+                if s.kmask != 0 {
+                    let w = masked(Self::local_work(bodies, s), s.kmask);
+                    s.kw = w;
+                    dwd += dot(s.kd, w);
+                }
+            }
+            // A direction (numerically) in the null space of W_AA carries no information.
+            if !(dwd > 1e-12 * ddd) {
+                break;
+            }
+            let alpha = rz / dwd;
+            if !alpha.is_finite() {
+                ok = false;
+                break;
+            }
+            for b in bodies.iter_mut() {
+                if b.fixed == 0 {
+                    b.vx += alpha * b.work[0];
+                    b.vy += alpha * b.work[1];
+                    b.w += alpha * b.work[2];
+                }
+            }
+            let mut rz_new = 0.0;
+            for s in slots.iter_mut() {
+                if s.kmask != 0 {
+                    for c in 0..3 {
+                        let step = alpha * s.kd[c];
+                        s.p[c] += step;
+                        s.kx[c] += step;
+                        s.kr[c] -= alpha * s.kw[c];
+                    }
+                    rz_new += dot(s.kr, precond(s, s.kr));
+                }
+            }
+            if !rz_new.is_finite() || rz_new > 1e6 * rz0 {
+                ok = false;
+                break;
+            }
+            let beta = rz_new / rz;
+            rz = rz_new;
+            // Inexact solve: a linearisation the next sweeps may change is not worth more than a
+            // 1e-4 reduction of the (preconditioned) residual.
+            if rz_new <= 1e-8 * rz0 {
+                break;
+            }
+            for s in slots.iter_mut() {
+                if s.kmask != 0 {
+                    let z = precond(s, s.kr);
+                    for (d, z) in s.kd.iter_mut().zip(z) {
+                        *d = z + beta * *d;
+                    }
+                }
+            }
+        }
+        if !ok {
+            // Undo the whole correction: P -= x, V -= M⁻¹ Hᵀ x.
+            for s in slots.iter_mut() {
+                if s.kmask != 0 {
+                    let x = s.kx;
+                    Self::apply(bodies, s, [-x[0], -x[1], -x[2]]);
+                    for (p, x) in s.p.iter_mut().zip(x) {
+                        *p -= x;
+                    }
+                }
+            }
+            return 1.0;
+        }
+        // Back onto the admissible set; the sweeps that follow repair the active set.
+        for s in slots.iter_mut() {
+            if s.kmask == 0 {
+                continue;
+            }
+            let old = s.p;
+            let mut p = old;
+            if !(p[0] > 0.0) {
+                p = [0.0; 3];
+            } else {
+                p[2] = clamp_sym(p[2], s.law.k_roll * p[0]);
+                if s.law.mu_s != f64::INFINITY {
+                    p[1] = clamp_sym(p[1], s.law.mu_s * p[0]);
+                }
+            }
+            let d = [p[0] - old[0], p[1] - old[1], p[2] - old[2]];
+            if d != [0.0; 3] {
+                Self::apply(bodies, s, d);
+                s.p = p;
+            }
+        }
+        libm::sqrt(rz / rz0)
+    }
+
+    /// `apply` into the bodies' scratch vectors.
+    #[inline(always)]
+    fn scatter_work(bodies: &mut [super::state::Body], s: &Slot, d: [f64; 3]) {
+        let (nx, ny) = (s.nx, s.ny);
+        let fx = d[0] * nx - d[1] * ny;
+        let fy = d[0] * ny + d[1] * nx;
+        let wa = &mut bodies[s.a as usize].work;
+        wa[0] += s.im_a * fx;
+        wa[1] += s.im_a * fy;
+        wa[2] += s.ii_a * (d[2] - s.ra * d[1]);
+        if s.b_mobile != 0 {
+            let wb = &mut bodies[s.b as usize].work;
+            wb[0] -= s.im_b * fx;
+            wb[1] -= s.im_b * fy;
+            wb[2] -= s.ii_b * (s.rb * d[1] + d[2]);
+        }
+    }
+
+    /// `local_u` of the bodies' scratch vectors.
+    #[inline(always)]
+    fn local_work(bodies: &[super::state::Body], s: &Slot) -> [f64; 3] {
+        let wa = bodies[s.a as usize].work;
+        let (mut dvx, mut dvy) = (wa[0], wa[1]);
+        let mut wb = 0.0;
+        if s.b_mobile != 0 {
+            let w = bodies[s.b as usize].work;
+            dvx -= w[0];
+            dvy -= w[1];
+            wb = w[2];
+        }
+        let (nx, ny) = (s.nx, s.ny);
+        [
+            nx * dvx + ny * dvy,
+            -ny * dvx + nx * dvy - s.ra * wa[2] - s.rb * wb,
+            wa[2] - wb,
+        ]
+    }
+
     /// Sweeps until the tolerance, a stall or `max_sweeps`; returns (sweeps, outcome, E,
     /// e_max / g h).
     fn solve(&mut self, n: usize, free2: f64) -> (u32, Solved, f64, f64) {
@@ -465,6 +707,9 @@ impl<'a> CdMut<'a> {
         // at c <= 1) must fall by 10 % within every `stall_sweeps` sweeps.
         let mut best = f64::INFINITY;
         let mut best_at = 0u32;
+        // Best iterate (after 10 sweeps): an unconverged step ends with the impulses of the check
+        // sweep with the lowest criterion, not with whatever a cycling iteration last produced.
+        let mut kept = (f64::INFINITY, 0.0, 0.0);
         loop {
             let check =
                 (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
@@ -501,17 +746,55 @@ impl<'a> CdMut<'a> {
                     return (sweeps, Solved::Converged, res, res_max);
                 }
                 let c = (res / sd.tolerance).max(res_max / (sd.max_factor * sd.tolerance));
+                if sweeps >= 10 && c < kept.0 {
+                    kept = (c, res, res_max);
+                    for s in slots.iter_mut() {
+                        s.pbest = s.p;
+                    }
+                }
                 if c < 0.9 * best {
                     best = c;
                     best_at = sweeps;
                 } else if sd.stall_sweeps > 0 && sweeps - best_at >= sd.stall_sweeps {
-                    return (sweeps, Solved::Stalled, res, res_max);
+                    let (r, rm) = Self::keep_best(slots, bodies, kept, res, res_max);
+                    return (sweeps, Solved::Stalled, r, rm);
                 }
             }
             if sweeps >= sd.max_sweeps {
-                return (sweeps, Solved::MaxSweeps, res, res_max);
+                let (r, rm) = Self::keep_best(slots, bodies, kept, res, res_max);
+                return (sweeps, Solved::MaxSweeps, r, rm);
+            }
+            if sd.krylov > 0 && sweeps.is_multiple_of(sd.krylov_every) {
+                Self::krylov(slots, bodies, sd.krylov);
             }
         }
+    }
+
+    /// Restores the kept best iterate; returns the residuals of the iterate the step ends with.
+    fn keep_best(
+        slots: &mut [Slot],
+        bodies: &mut [super::state::Body],
+        kept: (f64, f64, f64),
+        res: f64,
+        res_max: f64,
+    ) -> (f64, f64) {
+        // `kept` is the minimum over the checks from sweep 10 on, the last check included, so
+        // restoring it is never worse (a no-op when the last check was the best).
+        if !kept.0.is_finite() {
+            return (res, res_max);
+        }
+        for s in slots.iter_mut() {
+            let d = [
+                s.pbest[0] - s.p[0],
+                s.pbest[1] - s.p[1],
+                s.pbest[2] - s.p[2],
+            ];
+            if d != [0.0; 3] {
+                Self::apply(bodies, s, d);
+                s.p = s.pbest;
+            }
+        }
+        (kept.1, kept.2)
     }
 
     /// Positions, angles, grid, stored contacts and statistics.
@@ -608,7 +891,11 @@ impl<'a> CdMut<'a> {
         } else {
             // Walls: a disk pushed past a wall by round-off stays in the grid's column range.
             for d in self.bed.disks[nb..len].iter_mut() {
-                d.x = d.x.clamp(0.0, width);
+                if d.x < 0.0 {
+                    d.x = 0.0;
+                } else if d.x > width {
+                    d.x = width;
+                }
             }
         }
         GridMut {
@@ -669,10 +956,10 @@ fn relax(p: [f64; 3], old: [f64; 3], omega: f64, law: &Law) -> [f64; 3] {
         return [0.0; 3];
     }
     let bm = law.k_roll * r[0];
-    r[2] = r[2].clamp(-bm, bm);
+    r[2] = clamp_sym(r[2], bm);
     if law.mu_s != f64::INFINITY {
         let a = law.mu_s * r[0];
-        r[1] = r[1].clamp(-a, a);
+        r[1] = clamp_sym(r[1], a);
     }
     r
 }
