@@ -69,6 +69,10 @@ pub struct SolverDef {
     /// sweeps (default 100; 0 disables). Non-linear Gauss–Seidel can cycle on contacts at the
     /// rolling threshold and on rough (mu_s = ∞) side contacts; sweeping on does not help.
     pub stall_sweeps: u32,
+    /// Sweep cap of a fully cold step (no contact warm-started from the previous step: the
+    /// first step of a scene, such as a CA packing to relax), which has to build the whole
+    /// load network at once; the stall guard is off for it (default 100000, >= 1).
+    pub cold_max_sweeps: u32,
     /// Krylov acceleration: iterations of block-Jacobi-preconditioned conjugate gradients on
     /// the current active set, run after every `krylov_every` sweeps of a step that has not
     /// converged (0 = off). See `docs/cd.md`.
@@ -87,6 +91,7 @@ impl Default for SolverDef {
             order: SweepOrder::Forward,
             check_interval: 1,
             stall_sweeps: 100,
+            cold_max_sweeps: 100_000,
             krylov: 100,
             krylov_every: 5,
         }
@@ -227,7 +232,12 @@ impl CdDef {
         check(self.push_out >= 0.0)?;
         check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
         check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
-        check(s.max_sweeps >= 1 && s.check_interval >= 1 && s.krylov_every >= 1)?;
+        check(
+            s.max_sweeps >= 1
+                && s.cold_max_sweeps >= 1
+                && s.check_interval >= 1
+                && s.krylov_every >= 1,
+        )?;
         check(s.relaxation > 0.0 && s.relaxation < 2.0)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
         check(t.max_steps >= 1 && t.relax_max_steps >= 1 && t.release_gap >= 0.0)?;

@@ -263,7 +263,8 @@ pub struct CdCounters {
     pub settle_cap_hits: u64,
     /// Disks released by CD deposition.
     pub released: u64,
-    /// Steps refused because the contact capacity was too small.
+    /// Steps refused because the contact capacity was too small (a diagnostic: not part of
+    /// the state hash).
     pub capacity_refusals: u64,
 }
 
@@ -602,6 +603,12 @@ impl<'a> CdMut<'a> {
         Ok(())
     }
 
+    /// Forgets the previous step's impulses: the next step starts cold (every contact at zero
+    /// impulse), as the first step of a scene does. For cold/warm comparisons.
+    pub fn clear_warm_start(&mut self) {
+        self.st.n_contacts = 0;
+    }
+
     /// Sets every mobile velocity to zero and every displacement accumulator to zero.
     pub fn reset_motion(&mut self) {
         self.sync_bodies();
@@ -656,7 +663,9 @@ impl<'a> CdRef<'a> {
     }
 
     /// 64-bit FNV-1a hash of the whole CD bed: the bed's `state_hash`, every body record, every
-    /// contact (indices, frame, gap, impulses), the counters and the sweep-stream draws.
+    /// contact (indices, frame, gap, impulses), the counters and the sweep-stream draws. The
+    /// diagnostics of refused steps (`capacity_refusals`, `contacts_needed`) are not state and
+    /// are left out, so a refused step leaves the hash unchanged.
     pub fn state_hash(&self) -> u64 {
         let mut h = crate::storage::Fnv::new();
         h.u64(self.bed.state_hash());
@@ -684,7 +693,6 @@ impl<'a> CdRef<'a> {
             k.speed_clamps,
             k.settle_cap_hits,
             k.released,
-            k.capacity_refusals,
         ] {
             h.u64(v);
         }

@@ -151,8 +151,8 @@ impl<'a> CdMut<'a> {
         };
         self.predict();
         let free2 = self.free_scale(n);
-        self.warm_start(n);
-        let (sweeps, outcome, res, res_max) = self.solve(n, free2);
+        let cold = self.warm_start(n) == 0;
+        let (sweeps, outcome, res, res_max) = self.solve(n, free2, cold);
         Ok(self.finish(n, sweeps, outcome, res, res_max))
     }
 
@@ -411,12 +411,16 @@ impl<'a> CdMut<'a> {
         s2
     }
 
-    fn warm_start(&mut self, n: usize) {
+    /// Applies the warm-start impulses; returns how many contacts had one.
+    fn warm_start(&mut self, n: usize) -> usize {
+        let mut warm = 0;
         for s in self.slots[..n].iter() {
             if s.p != [0.0; 3] {
                 Self::apply(self.bodies, s, s.p);
+                warm += 1;
             }
         }
+        warm
     }
 
     /// One Gauss–Seidel sweep over the contacts in the order given by `order`.
@@ -687,11 +691,17 @@ impl<'a> CdMut<'a> {
 
     /// Sweeps until the tolerance, a stall or `max_sweeps`; returns (sweeps, outcome, E,
     /// e_max / g h).
-    fn solve(&mut self, n: usize, free2: f64) -> (u32, Solved, f64, f64) {
+    fn solve(&mut self, n: usize, free2: f64, cold: bool) -> (u32, Solved, f64, f64) {
         if n == 0 {
             return (0, Solved::Converged, 0.0, 0.0);
         }
-        let sd = self.st.def.solver;
+        let mut sd = self.st.def.solver;
+        if cold {
+            // A fully cold step (no contact warm-started: the first step of a scene, e.g. a CA
+            // packing to relax) has the whole load to propagate: no stall guard, larger cap.
+            sd.stall_sweeps = 0;
+            sd.max_sweeps = sd.max_sweeps.max(sd.cold_max_sweeps);
+        }
         let gh = self.st.u.g * self.st.u.h;
         let slots = &mut self.slots[..n];
         let len = self.bed.st.len();

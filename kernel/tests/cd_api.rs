@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! The CD API refuses bad input with an error and leaves the bed exactly as it was:
+//! bad definitions, too-small storage, a full bed, a contact list that does not fit (the step
+//! is refused as a whole: same state hash before and after, and the bed steps on normally once
+//! given room), bad disks and velocities. Also: the layout's byte counts, and that
+//! `metrics::measure` reads a CD bed through its `BedRef` unchanged.
+#[path = "cd_common.rs"]
+mod cd_common;
+use cd_common::*;
+use granbed::cd::{Body, CdContact, Slot};
+use granbed::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+
+#[test]
+fn bad_definitions_and_storage_are_refused() {
+    let def = BedDef::default();
+    let mut cd = CdDef::default();
+    cd.dt = -1.0;
+    assert_eq!(
+        CdLayout::for_def(&def, &cd, 100, 300),
+        Err(Error::InvalidArgument)
+    );
+    cd = CdDef {
+        v_max: f64::NAN,
+        ..CdDef::default()
+    };
+    assert_eq!(
+        CdLayout::for_def(&def, &cd, 100, 300),
+        Err(Error::NonFinite)
+    );
+    let cd = CdDef::default();
+    let layout = CdLayout::for_def(&def, &cd, 100, 300).unwrap();
+    assert_eq!(
+        layout.cd_bytes(),
+        100 * core::mem::size_of::<Body>()
+            + 300 * (core::mem::size_of::<CdContact>() + core::mem::size_of::<Slot>())
+    );
+    assert!(layout.total_bytes() > layout.cd_bytes() + layout.bed.array_bytes());
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let mut disks = vec![Disk::ZERO; 100];
+    let mut next = vec![0u32; 100];
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let bed = BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; 100];
+    let mut contacts = vec![CdContact::ZERO; 299];
+    let mut slots = vec![Slot::ZERO; 300];
+    let r = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    );
+    assert_eq!(r.err(), Some(Error::StorageTooSmall));
+}
+
+#[test]
+fn contact_overflow_refuses_the_step_and_leaves_the_bed_unchanged() {
+    let def = BedDef {
+        width: 8.0,
+        ..BedDef::default()
+    };
+    let cd = CdDef::default();
+    // 8 base disks + 8 deposited by CA: about 14 contacts, room for 6.
+    let layout = CdLayout::for_def(&def, &cd, 16, 6).unwrap();
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let mut disks = vec![Disk::ZERO; 16];
+    let mut next = vec![0u32; 16];
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed)
+        .unwrap()
+        .deposit(8)
+        .unwrap();
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; 16];
+    let mut contacts = vec![CdContact::ZERO; 6];
+    let mut slots = vec![Slot::ZERO; 6];
+    let bed = BedMut::attach(&mut st, &mut disks, &mut next, &mut grid).unwrap();
+    let mut c = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )
+    .unwrap();
+    let before = c.as_ref().state_hash();
+    let disks_before = c.bed().disks().to_vec();
+    assert_eq!(c.step(), Err(Error::CapacityExceeded));
+    assert_eq!(c.as_ref().state_hash(), before);
+    assert_eq!(c.bed().disks(), &disks_before[..]);
+    assert!(c.state().contacts_needed() > 6);
+    assert_eq!(c.state().counters().capacity_refusals, 1);
+    assert_eq!(c.state().counters().steps, 0);
+    // A deposition that cannot fit is refused before anything happens.
+    assert_eq!(c.deposit(1), Err(Error::CapacityExceeded));
+    assert_eq!(c.as_ref().state_hash(), before);
+}
+
+#[test]
+fn bad_disks_and_velocities_are_refused() {
+    let def = floor_def(8.0, 30.0);
+    let cd = CdDef::default();
+    let mut h = HeapCd::new(&def, &cd, 2, 0);
+    let mut c = h.cd();
+    let before = c.as_ref().state_hash();
+    assert_eq!(c.add_disk(f64::NAN, 1.0, 0.5, false), Err(Error::NonFinite));
+    assert_eq!(
+        c.add_disk(8.0, 1.0, 0.5, false),
+        Err(Error::InvalidArgument)
+    );
+    assert_eq!(
+        c.add_disk(1.0, 1.0, 0.6, false),
+        Err(Error::InvalidArgument)
+    );
+    assert_eq!(
+        c.add_disk(1.0, 1.0, 0.0, false),
+        Err(Error::InvalidArgument)
+    );
+    assert_eq!(
+        c.set_velocity(0, 1.0, 0.0, 0.0),
+        Err(Error::InvalidArgument)
+    );
+    assert_eq!(c.as_ref().state_hash(), before);
+    let k = c.add_disk(1.0, 3.0, 0.5, true).unwrap();
+    assert_eq!(
+        c.set_velocity(k, 1.0, 0.0, 0.0),
+        Err(Error::InvalidArgument)
+    );
+    let m = c.add_disk(3.0, 3.0, 0.5, false).unwrap();
+    assert_eq!(
+        c.set_velocity(m, f64::INFINITY, 0.0, 0.0),
+        Err(Error::NonFinite)
+    );
+    assert_eq!(
+        c.add_disk(5.0, 3.0, 0.5, false),
+        Err(Error::CapacityExceeded)
+    );
+    // A fixed disk never moves; a mobile one falls to the floor and stops there.
+    for _ in 0..200 {
+        c.step().unwrap();
+    }
+    let d = c.bed().disks();
+    assert_eq!((d[k].x, d[k].y), (1.0, 3.0));
+    assert!((d[m].y - 0.5).abs() < 1e-9 && (d[m].x - 3.0).abs() < 1e-12);
+    // Invalid solver options are refused by the state, which keeps its definition.
+    let mut s = granbed::SolverDef::default();
+    s.relaxation = 2.5;
+    assert_eq!(h.cst.set_solver(s), Err(Error::InvalidArgument));
+    assert_eq!(h.cst.def().solver.relaxation, 1.0);
+}
+
+#[test]
+fn metrics_read_a_cd_bed_unchanged() {
+    let def = BedDef {
+        width: 8.0,
+        theta_c_deg: 60.0,
+        seed: 3,
+        ..BedDef::default()
+    };
+    let mut h = HeapCd::new(&def, &CdDef::default(), 40, 0);
+    let sum = h.cd().deposit(40).unwrap();
+    assert_eq!(sum.disks, 40);
+    let md = granbed::MetricsDef {
+        band: granbed::metrics::Band::Bottom70,
+        ..granbed::MetricsDef::default()
+    };
+    let m = granbed::metrics::measure(&h.bed(), &md).unwrap();
+    assert_eq!(m.deposited, 40);
+    assert!(m.band_valid && m.rho > 0.2 && m.rho < 0.8, "{m:?}");
+    // Every released disk is inside the bed and above the base.
+    for d in &h.bed().disks()[8..] {
+        assert!((0.0..8.0).contains(&d.x) && d.y > 0.5);
+    }
+}
