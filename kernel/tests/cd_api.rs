@@ -13,8 +13,10 @@ use granbed::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, E
 #[test]
 fn bad_definitions_and_storage_are_refused() {
     let def = BedDef::default();
-    let mut cd = CdDef::default();
-    cd.dt = -1.0;
+    let mut cd = CdDef {
+        dt: -1.0,
+        ..CdDef::default()
+    };
     assert_eq!(
         CdLayout::for_def(&def, &cd, 100, 300),
         Err(Error::InvalidArgument)
@@ -148,8 +150,10 @@ fn bad_disks_and_velocities_are_refused() {
     assert_eq!((d[k].x, d[k].y), (1.0, 3.0));
     assert!((d[m].y - 0.5).abs() < 1e-9 && (d[m].x - 3.0).abs() < 1e-12);
     // Invalid solver options are refused by the state, which keeps its definition.
-    let mut s = granbed::SolverDef::default();
-    s.relaxation = 2.5;
+    let s = granbed::SolverDef {
+        relaxation: 2.5,
+        ..granbed::SolverDef::default()
+    };
     assert_eq!(h.cst.set_solver(s), Err(Error::InvalidArgument));
     assert_eq!(h.cst.def().solver.relaxation, 1.0);
 }
