@@ -7,11 +7,11 @@
 //! [0, width) on a periodic bed), so `metrics::measure` reads a CD bed through its `BedRef`
 //! unchanged. A CA-only bed holds none of this.
 //!
-//! Memory (64-bit target): 56 bytes per disk ([`Body`]) and 64 + 192 bytes per contact slot
-//! ([`CdContact`] + [`Slot`]). Masses and inertias are not stored: they are derived from the
-//! radius (m = density π r², I = m r²/2) once per contact per step, when the contact block is
-//! built, which costs two divisions per contact per step and saves 16 bytes per disk and a
-//! second random access per body in the sweep.
+//! Memory (64-bit target): 80 bytes per disk ([`Body`], 24 of them Krylov scratch) and
+//! 64 + 360 bytes per contact ([`CdContact`] + [`Slot`]). Masses and inertias are not stored:
+//! they are derived from the radius (m = density π r², I = m r²/2) once per contact per step,
+//! when the contact block is built, which costs two divisions per contact per step and saves
+//! 16 bytes per disk and a second random access per body in the sweep.
 
 use super::def::{CdDef, Units};
 use super::local::{Law, Prepared};
@@ -702,7 +702,7 @@ impl<'a> CdRef<'a> {
 }
 
 /// A CD bed that owns its storage: `N` disks, `G` grid words, `C` contacts in the type.
-/// Large (`~84 N + 4 G + 256 C` bytes): put it in a `static` or a `Box`.
+/// Large (about `108 N + 4 G + 424 C` bytes): put it in a `static` or a `Box`.
 #[derive(Clone)]
 pub struct CdBed<const N: usize, const G: usize, const C: usize> {
     bed: Bed<N, G>,

@@ -13,11 +13,14 @@
 //!    translational velocity (LMGC90 `partial_damping`, design note §8.5), positions moved to
 //!    the predicted configuration, V_free = V_k + h g.
 //! 3. **Warm start**: V = V_free + M⁻¹ Σ Hᵀ P_prev.
-//! 4. **Sweeps**: per contact, q = u - W P_old + (max(0, g)/h, 0, 0) (LMGC90 IQS gap term),
-//!    exact local solve (`local.rs`), V += M⁻¹ Hᵀ ΔP (matrix-free, LMGC90
-//!    "Exchange_Local_Global"). Every `check_interval` sweeps the natural-map residual of
-//!    each contact is evaluated at the iterate the contact sees before its update; the step
-//!    stops when E <= tol and max_a e_a <= max_factor tol g h.
+//! 4. **Sweeps**: per contact, q = u - W P_old + (gap term, 0, 0) (LMGC90 IQS for an open
+//!    contact, clamped push-out for an overlap, none within the touch dead zone), exact local
+//!    solve (`local.rs`), V += M⁻¹ Hᵀ ΔP (matrix-free, LMGC90 "Exchange_Local_Global"). Every
+//!    `check_interval` sweeps the natural-map residual of each contact is evaluated at the
+//!    iterate the contact sees before its update; the step stops when E <= tol and
+//!    max_a e_a <= max_factor tol g h, on a stall (then with the best checked iterate), or at the
+//!    sweep cap. Every `krylov_every` sweeps a conjugate-gradient correction on the sticking set
+//!    (`krylov`) removes the slow, smooth error that Gauss–Seidel leaves in welded networks.
 //! 5. **Positions**: X_{k+1} = X_pred + θ h V_{k+1} (and the same for the rotation angle and the
 //!    displacement accumulators), x wrapped into [0, width), grid rebuilt, contacts stored.
 
