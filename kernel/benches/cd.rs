@@ -27,6 +27,7 @@ impl Rng {
 }
 
 /// A CD bed on the heap.
+#[derive(Clone)]
 struct Heap {
     st: BedState,
     disks: Vec<Disk>,
@@ -161,7 +162,8 @@ fn bench_local() {
 
 fn bench_step(reps: usize) {
     // A CA bed (theta_c = 30°, width 32) relaxed by CD, then resting under gravity: the
-    // cost of one step at each tolerance (median over 50 steps, after 20 warm-up steps).
+    // cost of one step at each tolerance, each from the same relaxed bed (median and minimum
+    // over 50 steps, after 20 warm-up steps at that tolerance).
     for n in env_list("GRANBED_BENCH_STEP_SIZES", "200,1000") {
         let n = n as usize;
         let def = BedDef {
@@ -183,7 +185,10 @@ fn bench_step(reps: usize) {
             r.rho_after,
             r.settled
         );
+        let relaxed = h;
         for tol in [1e-2, 1e-4, 1e-6, 1e-8] {
+            // Every tolerance starts from the same relaxed bed.
+            let mut h = relaxed.clone();
             h.cst
                 .set_solver(SolverDef {
                     tolerance: tol,

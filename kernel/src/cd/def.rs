@@ -47,13 +47,14 @@ pub enum SweepOrder {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverDef {
     /// Relative tolerance on the natural-map residual of the contact laws,
-    /// E = sqrt(sum_a e_a²) / S (see `docs/cd.md`; default 1e-4, in (0, 1)).
+    /// E = sqrt(sum_a e_a²) / S (see `docs/cd.md`; default 1e-6, in (0, 1); looser values
+    /// leave velocity errors that creep and make later steps harder, see `docs/cd.md`).
     pub tolerance: f64,
     /// Per-contact bound, as a multiple of `tolerance`: every contact must also satisfy
-    /// e_a <= max_factor · tolerance · g Δt (default 10, > 0; `f64::INFINITY` disables it).
+    /// e_a <= max_factor · tolerance · g Δt (default 1, > 0; `f64::INFINITY` disables it).
     /// This is the guard of design note §8.6 against a new contact staying under-resolved.
     pub max_factor: f64,
-    /// Most sweeps per step (default 1000, >= 1). A step that stops here is counted as
+    /// Most sweeps per step (default 3000, >= 1). A step that stops here is counted as
     /// unconverged; the step is still applied.
     pub max_sweeps: u32,
     /// Relaxation ω: P <- ω P_local + (1 - ω) P_old, then projected on the law's admissible
@@ -66,7 +67,7 @@ pub struct SolverDef {
     pub check_interval: u32,
     /// Stall guard: a step stops unconverged (and is counted as stalled) when the normalised
     /// residual max(E / tol, e_max / (max_factor tol)) has not fallen by 10 % within this many
-    /// sweeps (default 100; 0 disables). Non-linear Gauss–Seidel can cycle on contacts at the
+    /// sweeps (default 300; 0 disables). Non-linear Gauss–Seidel can cycle on contacts at the
     /// rolling threshold and on rough (mu_s = ∞) side contacts; sweeping on does not help.
     pub stall_sweeps: u32,
     /// Sweep cap of a fully cold step (no contact warm-started from the previous step: the
@@ -75,9 +76,10 @@ pub struct SolverDef {
     pub cold_max_sweeps: u32,
     /// Krylov acceleration: iterations of block-Jacobi-preconditioned conjugate gradients on
     /// the current active set, run after every `krylov_every` sweeps of a step that has not
-    /// converged (0 = off). See `docs/cd.md`.
+    /// converged (default 1000; 0 = off). Each iteration costs about two sweeps; the solve
+    /// stops early at a 1e-4 reduction. See `docs/cd.md`.
     pub krylov: u32,
-    /// Sweeps between Krylov corrections (>= 1).
+    /// Sweeps between Krylov corrections (default 10, >= 1).
     pub krylov_every: u32,
 }
 
@@ -86,14 +88,14 @@ impl Default for SolverDef {
         SolverDef {
             tolerance: 1e-6,
             max_factor: 1.0,
-            max_sweeps: 1000,
+            max_sweeps: 3000,
             relaxation: 1.0,
             order: SweepOrder::Forward,
             check_interval: 1,
-            stall_sweeps: 100,
+            stall_sweeps: 300,
             cold_max_sweeps: 100_000,
-            krylov: 100,
-            krylov_every: 5,
+            krylov: 1000,
+            krylov_every: 10,
         }
     }
 }
