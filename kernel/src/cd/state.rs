@@ -7,11 +7,11 @@
 //! [0, width) on a periodic bed), so `metrics::measure` reads a CD bed through its `BedRef`
 //! unchanged. A CA-only bed holds none of this.
 //!
-//! Memory (64-bit target): 56 bytes per disk ([`Body`]) and 64 + 192 bytes per contact slot
-//! ([`CdContact`] + [`Slot`]). Masses and inertias are not stored: they are derived from the
-//! radius (m = density π r², I = m r²/2) once per contact per step, when the contact block is
-//! built, which costs two divisions per contact per step and saves 16 bytes per disk and a
-//! second random access per body in the sweep.
+//! Memory (64-bit target): 80 bytes per disk ([`Body`], 24 of them Krylov scratch) and
+//! 64 + 360 bytes per contact ([`CdContact`] + [`Slot`]). Masses and inertias are not stored:
+//! they are derived from the radius (m = density π r², I = m r²/2) once per contact per step,
+//! when the contact block is built, which costs two divisions per contact per step and saves
+//! 16 bytes per disk and a second random access per body in the sweep.
 
 use super::def::{CdDef, Units};
 use super::local::{Law, Prepared};
@@ -39,6 +39,8 @@ pub struct Body {
     pub fixed: u32,
     /// Reserved, 0.
     pub reserved: u32,
+    /// Solver scratch (body-space vector of the Krylov correction), meaningless outside a step.
+    pub(crate) work: [f64; 3],
 }
 
 impl Body {
@@ -52,6 +54,7 @@ impl Body {
         uy: 0.0,
         fixed: 0,
         reserved: 0,
+        work: [0.0; 3],
     };
     /// A fixed disk.
     pub const FIXED: Body = Body {
@@ -153,6 +156,13 @@ pub struct Slot {
     pub(crate) gap: f64,
     pub(crate) off: f64,
     pub(crate) p: [f64; 3],
+    /// Krylov correction: active components (bit 0 n, 1 t, 2 r), residual, direction, W·dir.
+    pub(crate) pbest: [f64; 3],
+    pub(crate) kmask: u32,
+    pub(crate) kx: [f64; 3],
+    pub(crate) kr: [f64; 3],
+    pub(crate) kd: [f64; 3],
+    pub(crate) kw: [f64; 3],
 }
 
 impl Slot {
@@ -183,6 +193,12 @@ impl Slot {
         gap: 0.0,
         off: 0.0,
         p: [0.0; 3],
+        pbest: [0.0; 3],
+        kmask: 0,
+        kx: [0.0; 3],
+        kr: [0.0; 3],
+        kd: [0.0; 3],
+        kw: [0.0; 3],
     };
 }
 
@@ -247,7 +263,8 @@ pub struct CdCounters {
     pub settle_cap_hits: u64,
     /// Disks released by CD deposition.
     pub released: u64,
-    /// Steps refused because the contact capacity was too small.
+    /// Steps refused because the contact capacity was too small (a diagnostic: not part of
+    /// the state hash).
     pub capacity_refusals: u64,
 }
 
@@ -586,6 +603,12 @@ impl<'a> CdMut<'a> {
         Ok(())
     }
 
+    /// Forgets the previous step's impulses: the next step starts cold (every contact at zero
+    /// impulse), as the first step of a scene does. For cold/warm comparisons.
+    pub fn clear_warm_start(&mut self) {
+        self.st.n_contacts = 0;
+    }
+
     /// Sets every mobile velocity to zero and every displacement accumulator to zero.
     pub fn reset_motion(&mut self) {
         self.sync_bodies();
@@ -640,7 +663,9 @@ impl<'a> CdRef<'a> {
     }
 
     /// 64-bit FNV-1a hash of the whole CD bed: the bed's `state_hash`, every body record, every
-    /// contact (indices, frame, gap, impulses), the counters and the sweep-stream draws.
+    /// contact (indices, frame, gap, impulses), the counters and the sweep-stream draws. The
+    /// diagnostics of refused steps (`capacity_refusals`, `contacts_needed`) are not state and
+    /// are left out, so a refused step leaves the hash unchanged.
     pub fn state_hash(&self) -> u64 {
         let mut h = crate::storage::Fnv::new();
         h.u64(self.bed.state_hash());
@@ -668,7 +693,6 @@ impl<'a> CdRef<'a> {
             k.speed_clamps,
             k.settle_cap_hits,
             k.released,
-            k.capacity_refusals,
         ] {
             h.u64(v);
         }
@@ -678,7 +702,7 @@ impl<'a> CdRef<'a> {
 }
 
 /// A CD bed that owns its storage: `N` disks, `G` grid words, `C` contacts in the type.
-/// Large (`~84 N + 4 G + 256 C` bytes): put it in a `static` or a `Box`.
+/// Large (about `108 N + 4 G + 424 C` bytes): put it in a `static` or a `Box`.
 #[derive(Clone)]
 pub struct CdBed<const N: usize, const G: usize, const C: usize> {
     bed: Bed<N, G>,
