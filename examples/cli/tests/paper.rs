@@ -5,8 +5,7 @@
 //! a folder of another study is refused, and the regime estimate finds known crossings.
 
 use granbed_cli::model::Model;
-use granbed_cli::paper::analysis::{CD_MISSING, model_named};
-use granbed_cli::paper::beds;
+use granbed_cli::paper::beds::{self, Method};
 use granbed_cli::paper::config::{Size, StudyConfig};
 use granbed_cli::paper::regimes::{TRANSITIONS, Transition, first_up_crossing};
 use granbed_cli::paper::stats::{RunData, by_theta, means_header};
@@ -176,16 +175,7 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
                 + count("path")
                 + count("rect")
                 + count("polygon");
-            // A Fig. 5 panel of a model this build lacks is a placeholder saying so.
-            let stem = p.file_stem().unwrap().to_string_lossy().to_string();
-            let lacking = ["ca-relax", "cd"]
-                .iter()
-                .any(|m| stem.ends_with(m) && model_named(m).is_none());
-            if lacking {
-                assert!(text.contains(CD_MISSING), "{}", p.display());
-            } else {
-                assert!(shapes > 5, "{}: {shapes} shapes", p.display());
-            }
+            assert!(shapes > 5, "{}: {shapes} shapes", p.display());
             assert!(count("text") >= 2, "{}: no text", p.display());
             // PNG next to it: decodes, size = 0.5 x the SVG's (tiny scale), not blank, has
             // dark pixels (text, axes).
@@ -249,29 +239,71 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
     let mut r = csv::Reader::from_path(out.join("fig09_histogram.csv")).unwrap();
     let hist: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
     assert_eq!(hist.len(), cfg.polar_bins);
-    let total: u64 = hist.iter().map(|x| x[3].parse::<u64>().unwrap()).sum();
-    let (_, n) = beds::angle_histogram(&cfg.fig9.spec(Model::Ca), cfg.polar_bins).unwrap();
-    assert_eq!(total, n);
+    // Counts add up to what the densities are normalised by: each density integrates to 1.
+    let w = (180.0 / cfg.polar_bins as f64).to_radians();
+    for col in [4, 6] {
+        let integral: f64 = hist
+            .iter()
+            .map(|x| x[col].parse::<f64>().unwrap() * w)
+            .sum();
+        assert!((integral - 1.0).abs() < 1e-12, "column {col}: {integral}");
+    }
+    assert!(hist.iter().all(|x| x[0] == *"cd"));
     let mut r = csv::Reader::from_path(out.join("fig15_connectivity.csv")).unwrap();
     assert_eq!(r.headers().unwrap().len(), 7 + 16);
     assert_eq!(r.records().count(), 3 * cfg.experiments.len());
 
-    // VTK: the Fig. 5 CA bed, counted against the same bed built here.
-    let pic = beds::build(&cfg.fig5.spec(Model::Ca)).unwrap();
-    let v = parse_vtk(&std::fs::read_to_string(out.join("fig05a_ca.vtk")).unwrap());
-    assert_eq!(v.points, pic.disks.len());
-    assert_eq!(v.points, 10 + cfg.fig5.particles);
-    assert_eq!(v.lines.len() as u64, pic.metrics.contacts);
-    assert!(v.lines.len() > cfg.fig5.particles / 2);
-    let names: Vec<&str> = v.point_fields.iter().map(|f| f.0.as_str()).collect();
-    assert_eq!(
-        names,
-        ["radius", "contacts", "base", "velocity", "angular_velocity"]
-    );
-    assert!(v.point_fields.iter().all(|f| f.1 == v.points));
-    let names: Vec<&str> = v.cell_fields.iter().map(|f| f.0.as_str()).collect();
-    assert_eq!(names, ["normal_force", "periodic", "theta_deg"]);
-    assert!(v.cell_fields.iter().all(|f| f.1 == v.lines.len()));
+    // VTK: the Fig. 5 beds, counted against the same beds built here.
+    let ca = beds::build(Method::Ca, &cfg.fig5).unwrap();
+    for (m, file) in [
+        (Method::Ca, "fig05a_ca.vtk"),
+        (Method::CaRelax, "fig05b_ca-relax.vtk"),
+        (Method::Cd, "fig05c_cd.vtk"),
+    ] {
+        let v = parse_vtk(&std::fs::read_to_string(out.join(file)).unwrap());
+        assert_eq!(v.points, 10 + cfg.fig5.particles);
+        assert!(
+            v.lines.len() > cfg.fig5.particles / 2,
+            "{file}: {} lines",
+            v.lines.len()
+        );
+        if m == Method::Ca {
+            assert_eq!(v.points, ca.disks.len());
+            assert_eq!(v.lines.len(), ca.contacts.len());
+            assert_eq!(v.lines.len() as u64, ca.metrics.contacts);
+        }
+        let names: Vec<&str> = v.point_fields.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(
+            names,
+            ["radius", "contacts", "base", "velocity", "angular_velocity"]
+        );
+        assert!(v.point_fields.iter().all(|f| f.1 == v.points));
+        let names: Vec<&str> = v.cell_fields.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(names, ["normal_force", "periodic", "theta_deg"]);
+        assert!(v.cell_fields.iter().all(|f| f.1 == v.lines.len()));
+        // CD beds carry forces: in a settled bed the base contacts hold the weight W of the
+        // deposited disks, so the normal forces add up to at least W (units of one disk's
+        // weight; 5 % for the settle threshold and the solver tolerance).
+        let text = std::fs::read_to_string(out.join(file)).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let at = lines
+            .iter()
+            .position(|l| *l == "SCALARS normal_force double 1")
+            .unwrap();
+        let forces: f64 = lines[at + 2..at + 2 + v.lines.len()]
+            .iter()
+            .map(|l| l.parse::<f64>().unwrap())
+            .sum();
+        if m.has_forces() {
+            let w = cfg.fig5.particles as f64;
+            assert!(
+                forces > 0.95 * w,
+                "{file}: total force {forces} < weight {w}"
+            );
+        } else {
+            assert_eq!(forces, 0.0);
+        }
+    }
 
     // Report: the table and a line per statement of the paper.
     let rep = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
@@ -293,6 +325,12 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
 
 #[test]
 fn resume_after_an_interruption_yields_exactly_the_uninterrupted_rows() {
+    // The runs only (the figures and picture beds are the other test's).
+    let tiny = |out: &Path, extra: &[&str]| {
+        let mut a = vec!["--runs-only"];
+        a.extend_from_slice(extra);
+        tiny(out, &a)
+    };
     let a = fresh("resume-a");
     ok(&tiny(&a, &[]));
     let (_, want) = rows_without_wall(&a.join("runs_ca.csv"));

@@ -2,7 +2,7 @@
 //! The study's data read back from the output folder and the quantities derived from it: per
 //! model the runs, the per-angle means, the regime transitions; the picture beds.
 
-use super::beds::{self, BedPicture};
+use super::beds::{self, BedPicture, Method};
 use super::config::{Experiment, StudyConfig};
 use super::regimes;
 use super::run::runs_path;
@@ -101,10 +101,12 @@ pub struct Analysis {
     pub cfg: StudyConfig,
     /// One entry per model of the study, in study order (CA first).
     pub methods: Vec<MethodData>,
-    /// The Fig. 5 beds, one per model, in study order.
+    /// The Fig. 5 beds: CA, CA relaxed by CD, CD.
     pub fig5: Vec<BedPicture>,
-    /// The Fig. 9 histogram: model used, counts per bin, contacts.
-    pub fig9: (Model, Vec<u64>, u64),
+    /// The Fig. 9 bed: method used and its contact-direction histograms.
+    pub fig9: (Method, beds::AngleHistogram),
+    /// Wall seconds of the Fig. 9 bed.
+    pub fig9_wall_s: f64,
 }
 
 impl Analysis {
@@ -145,7 +147,7 @@ impl Analysis {
 
     /// The Fig. 5 bed of the model named `name`.
     pub fn fig5_named(&self, name: &str) -> Option<&BedPicture> {
-        self.fig5.iter().find(|p| p.spec.model.name() == name)
+        self.fig5.iter().find(|p| p.method.name() == name)
     }
 }
 
@@ -169,17 +171,29 @@ pub fn analyse(cfg: &StudyConfig, out: &Path) -> Result<Analysis, CliError> {
             transitions,
         });
     }
-    let mut fig5 = Vec::new();
-    for m in cfg.models() {
-        fig5.push(beds::build(&cfg.fig5.spec(m))?);
-    }
-    // Fig. 9 is a CD bed in the paper; the first of CD, CA that this build has.
-    let m9 = model_named("cd").unwrap_or(Model::Ca);
-    let (h, n) = beds::angle_histogram(&cfg.fig9.spec(m9), cfg.polar_bins)?;
+    // The picture beds, in parallel (each CD bed takes minutes at the paper's sizes).
+    let m9 = Method::Cd; // Fig. 9 is a CD bed in the paper.
+    let build9 = || {
+        let t0 = std::time::Instant::now();
+        beds::angle_histogram(m9, &cfg.fig9, cfg.polar_bins)
+            .map(|h| (h, t0.elapsed().as_secs_f64()))
+    };
+    let ((a5, b5), (c5, f9)) = rayon::join(
+        || {
+            rayon::join(
+                || beds::build(Method::Ca, &cfg.fig5),
+                || beds::build(Method::CaRelax, &cfg.fig5),
+            )
+        },
+        || rayon::join(|| beds::build(Method::Cd, &cfg.fig5), build9),
+    );
+    let fig5 = vec![a5?, b5?, c5?];
+    let (h9, fig9_wall_s) = f9?;
     Ok(Analysis {
         cfg: cfg.clone(),
         methods,
         fig5,
-        fig9: (m9, h, n),
+        fig9: (m9, h9),
+        fig9_wall_s,
     })
 }

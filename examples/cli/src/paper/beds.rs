@@ -10,12 +10,15 @@
 //! constant width. Periodic beds: disks and lines crossing the seam are drawn at both sides and
 //! clipped to [0, L].
 
+use super::cdbed::{HeapCd, is_disk};
+use super::config::PictureSpec;
 use crate::error::CliError;
 use crate::heap::{HeapBed, kernel_err};
-use crate::model::{Model, RunSpec};
-use granbed::Disk;
+use granbed::cd::CdDef;
 use granbed::metrics::{self, Metrics, MetricsDef};
+use granbed::{BedDef, Disk};
 use std::fmt::Write as _;
+use std::time::Instant;
 
 /// Pixels per diameter in the SVG.
 pub const PX_PER_D: f64 = 20.0;
@@ -24,12 +27,51 @@ pub const MAX_FORCE_WIDTH: f64 = 0.45;
 /// Width of a contact line without force (CA), diameters.
 pub const CONTACT_WIDTH: f64 = 0.07;
 
+/// How a picture bed is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// The critical-angle model.
+    Ca,
+    /// The CA bed relaxed by contact dynamics (`CdMut::relax`).
+    CaRelax,
+    /// Contact-dynamics deposition of the same drop sequence (`CdMut::deposit`).
+    Cd,
+}
+
+impl Method {
+    /// The three, in the order of the paper's Fig. 5 (a), (b), (c).
+    pub const ALL: [Method; 3] = [Method::Ca, Method::CaRelax, Method::Cd];
+
+    /// File-name form (the `--model` names of the CLI).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Ca => "ca",
+            Method::CaRelax => "ca-relax",
+            Method::Cd => "cd",
+        }
+    }
+
+    /// Human form.
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::Ca => "CA",
+            Method::CaRelax => "CA relaxed by CD",
+            Method::Cd => "CD",
+        }
+    }
+
+    /// Whether the method has contact forces.
+    pub fn has_forces(self) -> bool {
+        self != Method::Ca
+    }
+}
+
 /// One contact of a picture: upper disk i resting on lower disk j, unit normal j -> i.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PicContact {
-    /// Upper disk.
+    /// Upper disk (CD: the candidate).
     pub i: u32,
-    /// Lower disk.
+    /// Lower disk (CD: the antagonist).
     pub j: u32,
     /// Unit normal x.
     pub nx: f64,
@@ -42,27 +84,43 @@ pub struct PicContact {
 /// A bed with everything the pictures and the VTK file show.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BedPicture {
+    /// How it was made.
+    pub method: Method,
     /// What was built.
-    pub spec: RunSpec,
+    pub spec: PictureSpec,
     /// Disks, base first, in deposition order.
     pub disks: Vec<Disk>,
     /// Fixed base disks (the first ones).
     pub base_count: usize,
-    /// Velocity (vx, vy) and angular velocity of every disk (zeros for CA).
+    /// Velocity (vx, vy, d/s) and angular velocity (rad/s) of every disk (zeros for CA).
     pub velocity: Vec<[f64; 3]>,
-    /// Geometric contact count of every disk (base disks: their contacts with deposited disks).
+    /// Contact count of every disk: geometric contacts (conventions.md) for CA, force-bearing
+    /// contacts (normal force > [`FORCE_BEARING`] m g) for CD.
     pub contact_count: Vec<u32>,
-    /// Contacts drawn: the geometric ones for CA, the force-bearing ones for a model with forces.
+    /// Contacts drawn: the geometric ones for CA, those of the last CD step for CD.
     pub contacts: Vec<PicContact>,
     /// Whether `normal_force` means anything.
     pub has_forces: bool,
     /// The kernel's metrics of the bed.
     pub metrics: Metrics,
+    /// CD steps taken (0 for CA).
+    pub steps: u64,
+    /// Released disks that hit the settle cap (CD deposition), or 1 if a relaxation stopped
+    /// at its step cap.
+    pub cap_hits: u64,
+    /// Wall seconds to build it.
+    pub wall_s: f64,
 }
 
-fn counts(disks: usize, contacts: &[PicContact]) -> Vec<u32> {
+/// A contact carries force when its normal force exceeds this many disk weights.
+pub const FORCE_BEARING: f64 = 1e-6;
+
+fn counts(disks: usize, contacts: &[PicContact], threshold: Option<f64>) -> Vec<u32> {
     let mut q = vec![0u32; disks];
     for c in contacts {
+        if threshold.is_some_and(|t| c.normal_force <= t) {
+            continue;
+        }
         q[c.i as usize] += 1;
         q[c.j as usize] += 1;
     }
@@ -84,43 +142,142 @@ fn geometric(bed: &granbed::BedRef<'_>) -> Vec<PicContact> {
     v
 }
 
-/// Builds the bed of `spec` with its model.
-pub fn build(spec: &RunSpec) -> Result<BedPicture, CliError> {
-    match spec.model {
-        Model::Ca => {
-            let mut hb = HeapBed::new(&spec.def(), spec.particles)?;
-            hb.deposit(spec.particles)?;
-            let b = hb.bed();
-            let metrics = metrics::measure(&b, &MetricsDef::default())
-                .map_err(|e| kernel_err("metrics", e))?;
-            let contacts = geometric(&b);
-            let disks = b.disks().to_vec();
-            Ok(BedPicture {
-                spec: *spec,
-                base_count: b.state().base_count(),
-                velocity: vec![[0.0; 3]; disks.len()],
-                contact_count: counts(disks.len(), &contacts),
-                contacts,
-                has_forces: false,
-                metrics,
-                disks,
-            })
+fn cd_bed(method: Method, def: &BedDef, n: usize) -> Result<(HeapCd, u64, u64), CliError> {
+    let cd = CdDef::default();
+    match method {
+        Method::Ca => Err(CliError::runtime("not a CD method")),
+        Method::CaRelax => {
+            let mut hb = HeapCd::new(def, &cd, n, n)?;
+            let s = hb.with_mut(|c| c.relax(&mut []))?;
+            Ok((hb, s.run.steps, (s.settled == 0) as u64))
+        }
+        Method::Cd => {
+            let mut hb = HeapCd::new(def, &cd, n, 0)?;
+            let s = hb.with_mut(|c| c.deposit(n))?;
+            Ok((hb, s.steps, s.settle_cap_hits))
         }
     }
 }
 
-/// The histogram of contact directions of the bed of `spec` over (-90, 90] in `bins` bins
-/// (`metrics::angle_histogram`), and the contact count.
-pub fn angle_histogram(spec: &RunSpec, bins: usize) -> Result<(Vec<u64>, u64), CliError> {
-    match spec.model {
-        Model::Ca => {
-            let mut hb = HeapBed::new(&spec.def(), spec.particles)?;
-            hb.deposit(spec.particles)?;
-            let mut h = vec![0u64; bins];
-            let n = metrics::angle_histogram(&hb.bed(), MetricsDef::default().contact_tol, &mut h);
-            Ok((h, n))
-        }
+/// Builds the bed of `spec` by `method`.
+pub fn build(method: Method, spec: &PictureSpec) -> Result<BedPicture, CliError> {
+    let t0 = Instant::now();
+    let def = spec.def();
+    let n = spec.particles;
+    if method == Method::Ca {
+        let mut hb = HeapBed::new(&def, n)?;
+        hb.deposit(n)?;
+        let b = hb.bed();
+        let metrics =
+            metrics::measure(&b, &MetricsDef::default()).map_err(|e| kernel_err("metrics", e))?;
+        let contacts = geometric(&b);
+        let disks = b.disks().to_vec();
+        return Ok(BedPicture {
+            method,
+            spec: *spec,
+            base_count: b.state().base_count(),
+            velocity: vec![[0.0; 3]; disks.len()],
+            contact_count: counts(disks.len(), &contacts, None),
+            contacts,
+            has_forces: false,
+            metrics,
+            disks,
+            steps: 0,
+            cap_hits: 0,
+            wall_s: t0.elapsed().as_secs_f64(),
+        });
     }
+    let (hb, steps, cap_hits) = cd_bed(method, &def, n)?;
+    let v = hb.view();
+    let b = v.bed();
+    let metrics =
+        metrics::measure(&b, &MetricsDef::default()).map_err(|e| kernel_err("metrics", e))?;
+    let mut contacts = Vec::new();
+    v.for_each_force(|f| {
+        if is_disk(f.j) {
+            contacts.push(PicContact {
+                i: f.i,
+                j: f.j,
+                nx: f.nx,
+                ny: f.ny,
+                normal_force: f.normal,
+            });
+        }
+    });
+    let disks = b.disks().to_vec();
+    let velocity = v.bodies().iter().map(|b| [b.vx, b.vy, b.w]).collect();
+    Ok(BedPicture {
+        method,
+        spec: *spec,
+        base_count: b.state().base_count(),
+        velocity,
+        contact_count: counts(disks.len(), &contacts, Some(FORCE_BEARING)),
+        contacts,
+        has_forces: true,
+        metrics,
+        disks,
+        steps,
+        cap_hits,
+        wall_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Contact-direction histograms of one bed over (-90, 90] in equal bins.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AngleHistogram {
+    /// Counts of the geometric contacts (`metrics::angle_histogram`, conventions.md).
+    pub geometric: Vec<u64>,
+    /// Their number.
+    pub geometric_n: u64,
+    /// Counts of the force-bearing contacts between disks (CD only; empty for CA).
+    pub force: Vec<u64>,
+    /// Their number.
+    pub force_n: u64,
+}
+
+/// The contact-direction histograms of the bed of `spec` built by `method`, in `bins` bins
+/// (bin b covers (-90 + b w, -90 + (b + 1) w], w = 180 / bins, as `metrics::angle_histogram`).
+pub fn angle_histogram(
+    method: Method,
+    spec: &PictureSpec,
+    bins: usize,
+) -> Result<AngleHistogram, CliError> {
+    let tol = MetricsDef::default().contact_tol;
+    let mut h = AngleHistogram {
+        geometric: vec![0u64; bins],
+        geometric_n: 0,
+        force: Vec::new(),
+        force_n: 0,
+    };
+    let def = spec.def();
+    if method == Method::Ca {
+        let mut hb = HeapBed::new(&def, spec.particles)?;
+        hb.deposit(spec.particles)?;
+        h.geometric_n = metrics::angle_histogram(&hb.bed(), tol, &mut h.geometric);
+    } else {
+        let (hb, _, _) = cd_bed(method, &def, spec.particles)?;
+        h.geometric_n = metrics::angle_histogram(&hb.bed(), tol, &mut h.geometric);
+        h.force = vec![0u64; bins];
+        let w = 180.0 / bins as f64;
+        let force = &mut h.force;
+        let mut n = 0;
+        hb.view().for_each_force(|f| {
+            if is_disk(f.j) && f.normal > FORCE_BEARING {
+                // Oriented upwards (theta in (-90, 90]), as the geometric contacts.
+                let (x, y) = if f.ny > 0.0 || (f.ny == 0.0 && f.nx > 0.0) {
+                    (f.nx, f.ny)
+                } else {
+                    (-f.nx, -f.ny)
+                };
+                let t = x.atan2(y).to_degrees();
+                let b = (((t + 90.0) / w).ceil() as usize).clamp(1, bins) - 1;
+                force[b] += 1;
+                n += 1;
+            }
+        });
+        h.force_n = n;
+    }
+    Ok(h)
 }
 
 /// Fill colour of a disk with q contacts (viridis, q = 1..6; 0 light grey, 7+ black).
@@ -151,7 +308,7 @@ pub fn bed_svg(pic: &BedPicture, title: &str, force_scale: Option<f64>) -> Strin
         + 0.5;
     let bottom = -0.6;
     let (w_px, plot_h) = (l * s, (top - bottom) * s);
-    let (head, foot, side) = (44.0, 58.0, 12.0);
+    let (head, foot, side) = (44.0, 70.0, 12.0);
     let (wt, ht) = (w_px + 2.0 * side, plot_h + head + foot);
     // Data (x, y) -> pixels.
     let px = |x: f64| side + x * s;
@@ -176,15 +333,23 @@ pub fn bed_svg(pic: &BedPicture, title: &str, force_scale: Option<f64>) -> Strin
     let m = &pic.metrics;
     let _ = writeln!(
         o,
-        r##"<text x="{}" y="39" font-family="sans-serif" font-size="12" text-anchor="middle">θc = {}°, {} disks on {} base disks, seed {}: ρ = {:.3}, z = {:.2}, a = {:.2}</text>"##,
+        r##"<text x="{}" y="39" font-family="sans-serif" font-size="12" text-anchor="middle">θc = {}°, {} disks on {} base disks, seed {}: ρ = {:.3}, {} = {:.2}</text>"##,
         wt / 2.0,
         pic.spec.theta_c,
         pic.disks.len() - pic.base_count,
         pic.base_count,
         pic.spec.seed,
         m.rho,
-        m.z,
-        m.anisotropy
+        if pic.has_forces {
+            "force-bearing contacts per disk"
+        } else {
+            "z"
+        },
+        pic.contact_count[pic.base_count..]
+            .iter()
+            .map(|&q| q as f64)
+            .sum::<f64>()
+            / (pic.disks.len() - pic.base_count).max(1) as f64,
     );
     let _ = writeln!(
         o,
@@ -267,10 +432,11 @@ pub fn bed_svg(pic: &BedPicture, title: &str, force_scale: Option<f64>) -> Strin
     let mut x = side + 4.0;
     let _ = writeln!(
         o,
-        r##"<text x="{x}" y="{}" font-family="sans-serif" font-size="12">contacts q:</text>"##,
-        ly + 4.0
+        r##"<text x="{x}" y="{}" font-family="sans-serif" font-size="12">{}contacts q:</text>"##,
+        ly + 4.0,
+        if pic.has_forces { "force-bearing " } else { "" }
     );
-    x += 74.0;
+    x += if pic.has_forces { 160.0 } else { 74.0 };
     for q in 0..=6u32 {
         let _ = writeln!(
             o,
@@ -296,15 +462,15 @@ pub fn bed_svg(pic: &BedPicture, title: &str, force_scale: Option<f64>) -> Strin
     let _ = writeln!(
         o,
         r##"<text x="{}" y="{}" font-family="sans-serif" font-size="12">{}</text>"##,
-        x + 8.0,
-        ly + 4.0,
+        side + 4.0,
+        ly + 24.0,
         xml(&what)
     );
     let _ = writeln!(
         o,
         r##"<text x="{}" y="{}" font-family="sans-serif" font-size="11" fill="#555">grey: fixed base row; periodic in x (width {} d)</text>"##,
         side + 4.0,
-        ly + 26.0,
+        ly + 42.0,
         l
     );
     o.push_str("</svg>\n");

@@ -90,6 +90,16 @@ pub struct PictureSpec {
 }
 
 impl PictureSpec {
+    /// The kernel definition of this bed (every other field at its default).
+    pub fn def(&self) -> granbed::BedDef {
+        granbed::BedDef {
+            width: self.width,
+            theta_c_deg: self.theta_c,
+            seed: self.seed,
+            ..granbed::BedDef::default()
+        }
+    }
+
     /// The run of `model` that builds this bed.
     pub fn spec(&self, model: Model) -> RunSpec {
         RunSpec {
@@ -126,6 +136,9 @@ pub struct StudyConfig {
 
 /// Width of the tiny study's beds (60 disks on 10 base disks: a few layers, a density band).
 pub const TINY_WIDTH: f64 = 10.0;
+
+/// Disks of the Fig. 9 CD bed in the default study.
+pub const FIG9_DEFAULT_DISKS: usize = 250;
 
 /// The angles `0, step, 2 step, ..., 90`.
 pub fn grid(step: f64) -> Vec<f64> {
@@ -209,7 +222,13 @@ impl StudyConfig {
                 },
                 PictureSpec {
                     theta_c: 0.0,
-                    particles: 1000,
+                    // The paper's CD beds have 1000 disks; the default draws a smaller one
+                    // (a CD deposition at theta_c = 0 costs about N^2.5: 31 s for 200 disks).
+                    particles: if size == Size::Full {
+                        1000
+                    } else {
+                        FIG9_DEFAULT_DISKS
+                    },
                     width: 32.0,
                     seed,
                 },

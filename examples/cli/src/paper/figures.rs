@@ -17,7 +17,7 @@
 //! bootstrap standard deviation, and the regime letters (a)-(d) from the first model (CA).
 //! Error bars are ± one standard error of the per-angle mean (both directions against rho).
 
-use super::analysis::{Analysis, CD_MISSING, MethodData, PAPER_MODELS, label, model_named};
+use super::analysis::{Analysis, CD_MISSING, MethodData, PAPER_MODELS, model_named};
 use super::beds::bed_svg;
 use super::plot::{self, BarChart, Label, Marker, Polar, Series, VMark, XyChart, colors};
 use super::png::svg_to_png;
@@ -268,37 +268,51 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     files.extend(save(dir, "fig10_thetaf_theta", &plot::xy_svg(&c)?, sc)?);
 
     // Fig. 9.
-    let (m9, h, n) = &a.fig9;
-    let nb = h.len() as f64;
+    let (m9, h9) = &a.fig9;
+    let nb = h9.geometric.len() as f64;
     let w = 180.0 / nb;
-    let bins: Vec<(f64, f64)> = h
-        .iter()
-        .enumerate()
-        .map(|(b, &c)| {
-            (
-                -90.0 + (b as f64 + 0.5) * w,
-                c as f64 / (*n as f64).max(1.0) / w.to_radians(),
-            )
-        })
-        .collect();
+    let density = |h: &[u64], n: u64| -> Vec<(f64, f64)> {
+        h.iter()
+            .enumerate()
+            .map(|(b, &c)| {
+                (
+                    -90.0 + (b as f64 + 0.5) * w,
+                    c as f64 / (n as f64).max(1.0) / w.to_radians(),
+                )
+            })
+            .collect()
+    };
+    let bins = density(&h9.geometric, h9.geometric_n);
+    let n = &h9.geometric_n;
     let refc: Vec<(f64, f64)> = (-90..=90)
         .map(|t| (t as f64, 0.5 * (t as f64).to_radians().cos()))
         .collect();
+    let mut reference = vec![(
+        "cos θ / 2 (ballistic landing law)".into(),
+        colors::GREY,
+        refc,
+    )];
+    if h9.force_n > 0 {
+        reference.push((
+            format!("force-bearing contacts ({})", h9.force_n),
+            colors::BLUE,
+            density(&h9.force, h9.force_n),
+        ));
+    }
     let p = Polar {
         title: format!(
-            "Fig. 9: p(θ), {} bed at θc = {}°{}",
-            label(*m9),
+            "Fig. 9: p(θ), {} bed at θc = {}°",
+            m9.label(),
             a.cfg.fig9.theta_c,
-            missing(&["cd"])
         ),
         bins,
-        reference: vec![(
-            "cos θ / 2 (ballistic landing law)".into(),
-            colors::GREY,
-            refc,
-        )],
-        name: format!("{} ({} contacts, {}° bins)", label(*m9), n, w),
-        color: color(*m9),
+        reference,
+        name: format!("{}: geometric contacts ({}, {}° bins)", m9.label(), n, w),
+        color: match m9 {
+            super::beds::Method::Ca => colors::BLUE,
+            super::beds::Method::CaRelax => colors::GREEN,
+            super::beds::Method::Cd => colors::VERMILION,
+        },
         note: format!(
             "{} disks, seed {}; radius = density per radian",
             a.cfg.fig9.particles, a.cfg.fig9.seed

@@ -11,6 +11,7 @@
 
 pub mod analysis;
 pub mod beds;
+pub mod cdbed;
 pub mod config;
 pub mod figures;
 pub mod plot;
@@ -47,6 +48,9 @@ pub struct PaperArgs {
     /// Worker threads (default: every core). Results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
+    /// Run the beds only: no analysis, figures or report (for tests of the run store).
+    #[arg(long, hide = true)]
+    pub runs_only: bool,
     /// Base seed: run k uses seed + k at every angle; the picture beds use this seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -123,24 +127,36 @@ pub fn write_outputs(
         ]),
         &rows,
     )?);
-    let (m9, h, n) = &a.fig9;
-    let w = 180.0 / h.len() as f64;
-    let rows: Vec<Vec<String>> = h
-        .iter()
-        .enumerate()
-        .map(|(b, &c)| {
+    let (m9, h9) = &a.fig9;
+    let bins = h9.geometric.len();
+    let w = 180.0 / bins as f64;
+    let dens = |c: u64, n: u64| c as f64 / (n as f64).max(1.0) / w.to_radians();
+    let rows: Vec<Vec<String>> = (0..bins)
+        .map(|b| {
+            let g = h9.geometric[b];
+            let f = h9.force.get(b).copied().unwrap_or(0);
             vec![
                 m9.name().to_string(),
                 format!("{}", -90.0 + b as f64 * w),
                 format!("{}", -90.0 + (b + 1) as f64 * w),
-                c.to_string(),
-                format!("{}", c as f64 / (*n as f64).max(1.0) / w.to_radians()),
+                g.to_string(),
+                format!("{}", dens(g, h9.geometric_n)),
+                f.to_string(),
+                format!("{}", dens(f, h9.force_n)),
             ]
         })
         .collect();
     files.push(write_csv(
         &out.join("fig09_histogram.csv"),
-        &strings(&["model", "theta_lo", "theta_hi", "count", "density_per_rad"]),
+        &strings(&[
+            "model",
+            "theta_lo",
+            "theta_hi",
+            "count",
+            "density_per_rad",
+            "force_bearing_count",
+            "force_bearing_density_per_rad",
+        ]),
         &rows,
     )?);
     let mut rows = Vec::new();
@@ -179,12 +195,12 @@ pub fn write_outputs(
     }
     files.push(write_csv(&out.join("fig15_connectivity.csv"), &h, &rows)?);
     for p in &a.fig5 {
-        let letter = match p.spec.model.name() {
-            "ca" => 'a',
-            "ca-relax" => 'b',
-            _ => 'c',
+        let letter = match p.method {
+            beds::Method::Ca => 'a',
+            beds::Method::CaRelax => 'b',
+            beds::Method::Cd => 'c',
         };
-        let path = out.join(format!("fig05{letter}_{}.vtk", p.spec.model.name()));
+        let path = out.join(format!("fig05{letter}_{}.vtk", p.method.name()));
         let f = std::fs::File::create(&path)
             .map_err(|e| CliError::runtime(format!("{}: {e}", path.display())))?;
         crate::vtk::write_vtk(
@@ -192,7 +208,7 @@ pub fn write_outputs(
             p,
             &format!(
                 "granbed {} bed theta_c {} particles {} width {} seed {}",
-                p.spec.model.name(),
+                p.method.name(),
                 p.spec.theta_c,
                 p.spec.particles,
                 p.spec.width,
@@ -222,7 +238,11 @@ pub fn run_paper(
     let runs = run::run_study(cfg, out, resume, threads, pb)?;
     pb.finish_and_clear();
     let t0 = std::time::Instant::now();
-    let a = analysis::analyse(cfg, out)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::runtime(format!("thread pool: {e}")))?;
+    let a = pool.install(|| analysis::analyse(cfg, out))?;
     let per_run: Vec<String> = a
         .methods
         .iter()
@@ -235,14 +255,26 @@ pub fn run_paper(
             )
         })
         .collect();
+    let pics: Vec<String> = a
+        .fig5
+        .iter()
+        .map(|p| format!("Fig. 5 {} {:.1} s", p.method.label(), p.wall_s))
+        .chain(std::iter::once(format!(
+            "Fig. 9 {} bed {:.1} s",
+            a.fig9.0.label(),
+            a.fig9_wall_s
+        )))
+        .collect();
     let wall = format!(
-        "This invocation ran {} of {} beds in {:.1} s on {} threads ({} were already done). {}.",
+        "This invocation ran {} of {} beds in {:.1} s on {} threads ({} were already done). {}. \
+         Picture beds (built in parallel after the sweeps, one core each): {}.",
         runs.ran,
         runs.planned,
         runs.wall_s,
-        threads.unwrap_or_else(rayon::current_num_threads),
+        pool.current_num_threads(),
         runs.skipped,
-        per_run.join("; ")
+        per_run.join("; "),
+        pics.join(", ")
     );
     let files = write_outputs(&a, out, &wall)?;
     Ok(Outcome {
@@ -262,6 +294,22 @@ pub fn paper(a: &PaperArgs) -> Result<(), CliError> {
         pb.set_style(style);
     }
     let threads = a.threads.map(|t| t as usize);
+    if a.runs_only {
+        let r = run::run_study(&cfg, &a.out, a.resume, threads, &pb)?;
+        pb.finish_and_clear();
+        println!(
+            "granbed paper ({}): {} beds run in {:.1} s, {} skipped (already in {})",
+            cfg.size.name(),
+            r.ran,
+            r.wall_s,
+            r.skipped,
+            a.out.display()
+        );
+        for (p, b) in &r.dropped {
+            println!("  dropped a cut last row ({b} bytes) of {}", p.display());
+        }
+        return Ok(());
+    }
     let o = run_paper(&cfg, &a.out, a.resume, threads, &pb)?;
     let mut so = std::io::stdout().lock();
     let _ = writeln!(

@@ -553,7 +553,16 @@ pub fn report(a: &Analysis, wall: &str) -> String {
     let f5: Vec<String> = ["ca", "ca-relax", "cd"]
         .iter()
         .map(|n| match a.fig5_named(n) {
-            Some(p) => format!("{} {:.3}", label(p.spec.model), p.metrics.rho),
+            Some(p) => format!(
+                "({}) {} {:.3}",
+                ["a", "b", "c"][match p.method {
+                    super::beds::Method::Ca => 0,
+                    super::beds::Method::CaRelax => 1,
+                    super::beds::Method::Cd => 2,
+                }],
+                p.method.label(),
+                p.metrics.rho
+            ),
             None => format!("{n}: —"),
         })
         .collect();
@@ -564,10 +573,22 @@ pub fn report(a: &Analysis, wall: &str) -> String {
         ),
         paper: "(a) < (b) < (c)".into(),
         measured: f5.join(", "),
-        comment: if a.fig5_named("cd").is_none() {
-            CD_MISSING.into()
-        } else {
-            String::new()
+        comment: {
+            let cd: Vec<String> = a
+                .fig5
+                .iter()
+                .filter(|p| p.has_forces)
+                .map(|p| {
+                    format!(
+                        "{}: {} CD steps, {} cap hits, {:.0} s",
+                        p.method.label(),
+                        p.steps,
+                        p.cap_hits,
+                        p.wall_s
+                    )
+                })
+                .collect();
+            cd.join("; ")
         },
     });
     if let Some(ca) = ca {
@@ -629,6 +650,16 @@ pub fn report(a: &Analysis, wall: &str) -> String {
         if a.named(n).is_none() {
             let _ = writeln!(o, "| {l} | — | — | — | — | {CD_MISSING} |");
         }
+    }
+    if a.named("cd").is_none() || a.named("ca-relax").is_none() {
+        let _ = writeln!(
+            o,
+            "\n**{CD_MISSING}** as a sweep: the CLI has no `--model cd` / `--model ca-relax` \
+             (`Model::Cd`, `Model::CaRelax`) yet, so every line below that needs a CD sweep says \
+             so. The picture beds of Fig. 5 (b), (c) and Fig. 9 are CD beds all the same, made \
+             with the kernel's contact dynamics (`granbed::cd`, default `CdDef`: the paper's \
+             Δt = 3 ms, g = 100 m/s², v_max = 0.3 m/s, no sliding, rolling friction μ_r = tan θc)."
+        );
     }
     let _ = writeln!(
         o,
