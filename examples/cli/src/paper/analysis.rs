@@ -14,9 +14,10 @@ use std::path::Path;
 
 /// What a model is called in figures and the report.
 pub fn label(m: Model) -> &'static str {
-    match m {
-        Model::Ca => "CA",
-    }
+    PAPER_MODELS
+        .iter()
+        .find(|(n, _)| *n == m.name())
+        .map_or(m.name(), |(_, l)| *l)
 }
 
 /// Every model the paper compares, in its order (CA, CD, CA relaxed by CD), by name: the ones

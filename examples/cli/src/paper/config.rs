@@ -153,14 +153,32 @@ pub fn spread(n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The sizes (angles, runs per angle, disks per bed) of the sweep of the model named `name`
+/// (`ca`, `cd`, `ca-relax`: `Model::name`) at `size`; `None` for a model the study does not
+/// run. Keyed by name, so the CD models plug in as soon as the CLI has them.
+///
+/// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default fits the
+/// ten minutes: 10 angles, 2 runs of 250 disks (a CD deposition costs about N^2 to N^2.5:
+/// 6.5 s for 200 disks at theta_c = 40, 31 s at theta_c = 0, 112 s for 500 disks at 40;
+/// docs/paper.md).
+pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
+    match (name, size) {
+        ("ca", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
+        ("ca", Size::Default | Size::Full) => Some((grid(1.0), 30, 1000)),
+        ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
+        ("cd" | "ca-relax", Size::Default) => Some((grid(10.0), 2, CD_DEFAULT_DISKS)),
+        ("cd" | "ca-relax", Size::Full) => Some((spread(40), 10, 1000)),
+        _ => None,
+    }
+}
+
+/// Disks per bed of the default CD sweeps.
+pub const CD_DEFAULT_DISKS: usize = 250;
+
 /// The sweep of `model` at `size`, with base seed `seed`; `None` if the model is not part of
 /// the study.
 pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
-    let (thetas, runs, particles) = match (model, size) {
-        (Model::Ca, Size::Tiny) => (vec![0.0, 45.0, 90.0], 2, 60),
-        (Model::Ca, Size::Default) => (grid(1.0), 30, 1000),
-        (Model::Ca, Size::Full) => (grid(1.0), 30, 1000),
-    };
+    let (thetas, runs, particles) = sizes(model.name(), size)?;
     Some(Experiment {
         tag: model.name().to_string(),
         model,
@@ -283,6 +301,16 @@ mod tests {
         assert_eq!(s.len(), 40);
         assert_eq!((s[0], s[39]), (0.0, 90.0));
         assert!(s.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn cd_sizes_are_the_papers_with_full() {
+        let (t, runs, n) = sizes("cd", Size::Full).unwrap();
+        assert_eq!((t.len(), runs, n), (40, 10, 1000));
+        assert_eq!(sizes("ca-relax", Size::Full), sizes("cd", Size::Full));
+        let (t, runs, n) = sizes("cd", Size::Default).unwrap();
+        assert_eq!((t.len(), runs, n), (10, 2, CD_DEFAULT_DISKS));
+        assert_eq!(sizes("other", Size::Full), None);
     }
 
     #[test]

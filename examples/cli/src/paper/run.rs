@@ -21,8 +21,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// Rough cost of one disk of `model` relative to one CA disk, for the progress bar's ETA and
 /// the order of the runs (not for any result).
 pub fn relative_cost(model: Model) -> f64 {
-    match model {
-        Model::Ca => 1.0,
+    // A CA disk: ~4 us; a CD disk of a 250-disk bed: ~0.1 s (docs/paper.md).
+    match model.name() {
+        "ca" => 1.0,
+        _ => 2.5e4,
     }
 }
 
