@@ -442,9 +442,12 @@ pub fn report(a: &Analysis, wall: &str) -> String {
                         what,
                         paper: format!("≈ {}", t.paper()),
                         measured: format!("ρ = {}", est(e, 3)),
-                        comment: e
-                            .value
-                            .map_or(String::new(), |v| delta(v, e.se, t.paper(), 3)),
+                        comment: e.value.map_or(String::new(), |v| {
+                            dot(delta(v, e.se, t.paper(), 3))
+                                + "The paper's boundaries are \"approximate values\"; σ is the \
+                                   bootstrap over runs and leaves out the interpolation between \
+                                   the sweep's angles."
+                        }),
                     });
                 }
                 None => lines.push(missing(&what, &format!("≈ {}", t.paper()))),
@@ -574,11 +577,14 @@ pub fn report(a: &Analysis, wall: &str) -> String {
         paper: "(a) < (b) < (c)".into(),
         measured: f5.join(", "),
         comment: {
-            let cd: Vec<String> = a
-                .fig5
-                .iter()
-                .filter(|p| p.has_forces)
-                .map(|p| {
+            let r: Vec<f64> = a.fig5.iter().map(|p| p.metrics.rho).collect();
+            let order = if r.len() == 3 && r[0] < r[1] && r[1] < r[2] {
+                "holds"
+            } else {
+                "does not hold"
+            };
+            let cd: Vec<String> = std::iter::once(format!("(a) < (b) < (c) {order}; one bed each"))
+                .chain(a.fig5.iter().filter(|p| p.has_forces).map(|p| {
                     format!(
                         "{}: {} CD steps, {} cap hits, {:.0} s",
                         p.method.label(),
@@ -586,7 +592,7 @@ pub fn report(a: &Analysis, wall: &str) -> String {
                         p.cap_hits,
                         p.wall_s
                     )
-                })
+                }))
                 .collect();
             cd.join("; ")
         },
