@@ -242,7 +242,19 @@ pub fn run_paper(
         .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| CliError::runtime(format!("thread pool: {e}")))?;
-    let a = pool.install(|| analysis::analyse(cfg, out))?;
+    let spin = crate::sweep::progress_bar(0, "");
+    spin.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed_precise}]")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    spin.set_message(format!(
+        "building the picture beds by contact dynamics (Fig. 5: {} disks, Fig. 9: {} disks) and the figures",
+        cfg.fig5.particles, cfg.fig9.particles
+    ));
+    spin.enable_steady_tick(std::time::Duration::from_millis(200));
+    let a = pool.install(|| analysis::analyse(cfg, out));
+    spin.finish_and_clear();
+    let a = a?;
     let per_run: Vec<String> = a
         .methods
         .iter()
