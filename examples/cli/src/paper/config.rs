@@ -90,6 +90,16 @@ pub struct PictureSpec {
 }
 
 impl PictureSpec {
+    /// The kernel definition of this bed (every other field at its default).
+    pub fn def(&self) -> granbed::BedDef {
+        granbed::BedDef {
+            width: self.width,
+            theta_c_deg: self.theta_c,
+            seed: self.seed,
+            ..granbed::BedDef::default()
+        }
+    }
+
     /// The run of `model` that builds this bed.
     pub fn spec(&self, model: Model) -> RunSpec {
         RunSpec {
@@ -127,6 +137,9 @@ pub struct StudyConfig {
 /// Width of the tiny study's beds (60 disks on 10 base disks: a few layers, a density band).
 pub const TINY_WIDTH: f64 = 10.0;
 
+/// Disks of the Fig. 9 CD bed in the default study.
+pub const FIG9_DEFAULT_DISKS: usize = 250;
+
 /// The angles `0, step, 2 step, ..., 90`.
 pub fn grid(step: f64) -> Vec<f64> {
     let n = (90.0 / step).round() as usize;
@@ -140,14 +153,32 @@ pub fn spread(n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The sizes (angles, runs per angle, disks per bed) of the sweep of the model named `name`
+/// (`ca`, `cd`, `ca-relax`: `Model::name`) at `size`; `None` for a model the study does not
+/// run. Keyed by name, so the CD models plug in as soon as the CLI has them.
+///
+/// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default fits the
+/// ten minutes: 10 angles, 2 runs of 250 disks (a CD deposition costs about N^2 to N^2.5:
+/// 6.5 s for 200 disks at theta_c = 40, 31 s at theta_c = 0, 112 s for 500 disks at 40;
+/// docs/paper.md).
+pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
+    match (name, size) {
+        ("ca", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
+        ("ca", Size::Default | Size::Full) => Some((grid(1.0), 30, 1000)),
+        ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
+        ("cd" | "ca-relax", Size::Default) => Some((grid(10.0), 2, CD_DEFAULT_DISKS)),
+        ("cd" | "ca-relax", Size::Full) => Some((spread(40), 10, 1000)),
+        _ => None,
+    }
+}
+
+/// Disks per bed of the default CD sweeps.
+pub const CD_DEFAULT_DISKS: usize = 250;
+
 /// The sweep of `model` at `size`, with base seed `seed`; `None` if the model is not part of
 /// the study.
 pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
-    let (thetas, runs, particles) = match (model, size) {
-        (Model::Ca, Size::Tiny) => (vec![0.0, 45.0, 90.0], 2, 60),
-        (Model::Ca, Size::Default) => (grid(1.0), 30, 1000),
-        (Model::Ca, Size::Full) => (grid(1.0), 30, 1000),
-    };
+    let (thetas, runs, particles) = sizes(model.name(), size)?;
     Some(Experiment {
         tag: model.name().to_string(),
         model,
@@ -209,7 +240,13 @@ impl StudyConfig {
                 },
                 PictureSpec {
                     theta_c: 0.0,
-                    particles: 1000,
+                    // The paper's CD beds have 1000 disks; the default draws a smaller one
+                    // (a CD deposition at theta_c = 0 costs about N^2.5: 31 s for 200 disks).
+                    particles: if size == Size::Full {
+                        1000
+                    } else {
+                        FIG9_DEFAULT_DISKS
+                    },
                     width: 32.0,
                     seed,
                 },
@@ -264,6 +301,16 @@ mod tests {
         assert_eq!(s.len(), 40);
         assert_eq!((s[0], s[39]), (0.0, 90.0));
         assert!(s.windows(2).all(|w| w[1] > w[0]));
+    }
+
+    #[test]
+    fn cd_sizes_are_the_papers_with_full() {
+        let (t, runs, n) = sizes("cd", Size::Full).unwrap();
+        assert_eq!((t.len(), runs, n), (40, 10, 1000));
+        assert_eq!(sizes("ca-relax", Size::Full), sizes("cd", Size::Full));
+        let (t, runs, n) = sizes("cd", Size::Default).unwrap();
+        assert_eq!((t.len(), runs, n), (10, 2, CD_DEFAULT_DISKS));
+        assert_eq!(sizes("other", Size::Full), None);
     }
 
     #[test]
