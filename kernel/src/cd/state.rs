@@ -375,6 +375,11 @@ impl CdState {
     pub fn contact_count(&self) -> usize {
         self.n_contacts as usize
     }
+    /// Disks whose body record is initialised (the length of `CdRef::bodies`; at most the
+    /// disk capacity in a consistent state).
+    pub fn body_count(&self) -> usize {
+        self.bodies_len as usize
+    }
     /// Contact capacity.
     pub fn contact_capacity(&self) -> usize {
         self.contact_capacity as usize
