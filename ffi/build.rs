@@ -19,6 +19,7 @@ const SOURCES: &[&str] = &[
     "src/bed.rs",
     "src/metrics.rs",
     "src/snapshot.rs",
+    "src/cd.rs",
 ];
 
 fn main() {

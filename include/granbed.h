@@ -82,6 +82,17 @@ enum GbStatus
      */
     GB_STATUS_PANIC = 8,
     /**
+     * The bed is of the wrong kind for the call: a critical-angle bed given to a `gb_cd_*`
+     * function, or a contact-dynamics bed given to `gb_bed_deposit` or a snapshot function.
+     */
+    GB_STATUS_WRONG_KIND = 9,
+    /**
+     * A contact-dynamics step needs more contacts than the bed's contact capacity
+     * (`gb_cd_info()` reports how many it needed). `gb_cd_step` is refused with the bed
+     * unchanged; `gb_cd_deposit` and `gb_cd_relax` stop at the refused step (see their docs).
+     */
+    GB_STATUS_CONTACT_CAPACITY_EXCEEDED = 10,
+    /**
      * A floating-point parameter is NaN or infinite (kernel `Error::NonFinite`).
      */
     GB_STATUS_NON_FINITE = 100,
@@ -216,10 +227,78 @@ typedef uint32_t GbBand;
 #endif // __cplusplus
 
 /**
+ * Length rho in the rolling bound |M| <= mu_r rho N (values of `GbCdDef::rolling_radius`).
+ */
+enum GbRollingRadius
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    /**
+     * rho = r_i, the candidate disk's radius: the paper's eq. (3) (default).
+     */
+    GB_ROLLING_RADIUS_CANDIDATE = 0,
+    /**
+     * rho = r_i r_j / (r_i + r_j).
+     */
+    GB_ROLLING_RADIUS_REDUCED = 1,
+    /**
+     * rho = (r_i + r_j) / 2.
+     */
+    GB_ROLLING_RADIUS_MEAN = 2,
+    /**
+     * rho = max(r_i, r_j).
+     */
+    GB_ROLLING_RADIUS_MAX = 3,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GbRollingRadius GbRollingRadius;
+#else
+typedef uint32_t GbRollingRadius;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Order of a Gauss-Seidel sweep over the contacts (values of `GbCdDef::order`).
+ */
+enum GbSweepOrder
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    /**
+     * Contact-list order (default).
+     */
+    GB_SWEEP_ORDER_FORWARD = 0,
+    /**
+     * Forward on even sweeps, backward on odd ones.
+     */
+    GB_SWEEP_ORDER_ALTERNATING = 1,
+    /**
+     * A fresh permutation every sweep from the bed's SWEEP random stream (deterministic).
+     */
+    GB_SWEEP_ORDER_SHUFFLED = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GbSweepOrder GbSweepOrder;
+#else
+typedef uint32_t GbSweepOrder;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A bed placed by `gb_bed_init()` in memory the caller owns. Opaque: use it only through
  * `GbBed*` pointers returned by `gb_bed_init()`.
  */
 typedef struct GbBed GbBed;
+
+/**
+ * A contact-dynamics bed placed by `gb_cd_init()` in memory the caller owns. Opaque: use it
+ * only through `GbCdBed*` pointers returned by `gb_cd_init()`.
+ */
+typedef struct GbCdBed GbCdBed;
 
 /**
  * Everything a bed is made from. Get one from `gb_bed_def_default()`, then change fields.
@@ -469,6 +548,441 @@ typedef struct GbContact {
      */
     uint32_t j;
 } GbContact;
+
+/**
+ * Everything the contact-dynamics model needs besides the `GbBedDef` (which gives the
+ * geometry, the boundaries, the seed and theta_c, mu_r = tan theta_c). Get one from
+ * `gb_cd_def_default()`, then change fields. Units and ranges: `docs/cd.md`, section 2 (the
+ * kernel's `CdDef`, `SolverDef`, `SettleDef`, field for field).
+ */
+typedef struct GbCdDef {
+    /**
+     * Metres per bed length unit, the nominal diameter (default 0.01; > 0).
+     */
+    double diameter_m;
+    /**
+     * Gravity, m/s^2 (default 100, the paper's; > 0).
+     */
+    double gravity;
+    /**
+     * Time step, s (default 0.003, the paper's; > 0).
+     */
+    double dt;
+    /**
+     * Velocity barrier v_max, m/s (default 0.3, the paper's; > 0).
+     */
+    double v_max;
+    /**
+     * theta of the Moreau-Jean scheme (default 0.5; in [0.5, 1]).
+     */
+    double theta;
+    /**
+     * Areal density of the disks (default 1; > 0; only ratios matter).
+     */
+    double density;
+    /**
+     * Sliding friction mu_s (default INFINITY = no sliding, the paper's; >= 0, not NaN).
+     */
+    double mu_s;
+    /**
+     * Margin added to the alert distance, diameters (default 0.02; >= 0).
+     */
+    double alert_margin;
+    /**
+     * Largest push-out speed of an overlap, fraction of v_max (default 0.1; >= 0).
+     */
+    double push_out;
+    /**
+     * Solver: relative residual tolerance (default 1e-6; in (0, 1)).
+     */
+    double tolerance;
+    /**
+     * Solver: per-contact bound as a multiple of `tolerance` (default 1; > 0, INFINITY = off).
+     */
+    double max_factor;
+    /**
+     * Solver: relaxation omega (default 1; in (0, 2)).
+     */
+    double relaxation;
+    /**
+     * Settling: speed threshold as a fraction of v_max (default 0.01; in (0, 1]).
+     */
+    double settle_speed;
+    /**
+     * Settling: gap under a released disk, diameters (default 0.01; >= 0).
+     */
+    double release_gap;
+    /**
+     * Rolling radius, a `GbRollingRadius` value (default `GB_ROLLING_RADIUS_CANDIDATE`).
+     */
+    uint32_t rolling_radius;
+    /**
+     * Solver: sweep order, a `GbSweepOrder` value (default `GB_SWEEP_ORDER_FORWARD`).
+     */
+    uint32_t order;
+    /**
+     * Solver: most sweeps per step (default 3000; >= 1).
+     */
+    uint32_t max_sweeps;
+    /**
+     * Solver: sweeps of a fully cold step (default 100000; >= 1).
+     */
+    uint32_t cold_max_sweeps;
+    /**
+     * Solver: residual checked every this many sweeps (default 1; >= 1).
+     */
+    uint32_t check_interval;
+    /**
+     * Solver: stall window in sweeps (default 300; 0 = off).
+     */
+    uint32_t stall_sweeps;
+    /**
+     * Solver: conjugate-gradient iterations per Krylov correction (default 1000; 0 = off).
+     */
+    uint32_t krylov;
+    /**
+     * Solver: sweeps between Krylov corrections (default 10; >= 1).
+     */
+    uint32_t krylov_every;
+    /**
+     * Settling: consecutive quiet steps that make a bed settled (default 10; >= 1).
+     */
+    uint32_t settle_steps;
+    /**
+     * Settling: step cap per released disk in CD deposition (default 4000; >= 1).
+     */
+    uint32_t settle_max_steps;
+    /**
+     * Settling: step cap of a relaxation (default 20000; >= 1).
+     */
+    uint32_t relax_max_steps;
+    /**
+     * Set by `gb_cd_def_default()`; leave it alone. Any other value gives
+     * `GB_STATUS_UNINITIALIZED_DEF`.
+     */
+    uint32_t cookie;
+} GbCdDef;
+
+/**
+ * What one time step did (the kernel's `StepStats`).
+ */
+typedef struct GbStepStats {
+    /**
+     * Relative natural-map residual E at the last check (0 without closed contacts).
+     */
+    double residual;
+    /**
+     * Largest per-contact residual at the last check, units of g dt.
+     */
+    double residual_max;
+    /**
+     * Largest overlap at the end of the step, diameters.
+     */
+    double penetration_max;
+    /**
+     * Kinetic energy at the end of the step, units of m g d (m: mean disk mass).
+     */
+    double kinetic_energy;
+    /**
+     * Largest |v| and |omega| r of a mobile disk at the end of the step, m/s.
+     */
+    double max_speed;
+    /**
+     * Sweeps used.
+     */
+    uint32_t sweeps;
+    /**
+     * Contacts within the alert distance.
+     */
+    uint32_t contacts;
+    /**
+     * Contacts with P_n > 0.
+     */
+    uint32_t active;
+    /**
+     * Active contacts at the rolling threshold.
+     */
+    uint32_t rolling;
+    /**
+     * 1 if the solver reached the tolerance, else 0.
+     */
+    uint32_t converged;
+    /**
+     * 1 if the solver stopped on a stall.
+     */
+    uint32_t stalled;
+    /**
+     * Disks whose end-of-step speed was scaled down to v_max + g dt.
+     */
+    uint32_t clamped;
+    /**
+     * Always 0.
+     */
+    uint32_t reserved;
+} GbStepStats;
+
+/**
+ * Summary of a run of steps (the kernel's `RunSummary`). The first six fields are the CLI's
+ * CSV columns `steps,sweeps_mean,residual_max,penetration_max,unconverged_steps,settle_cap_hits`.
+ */
+typedef struct GbRunSummary {
+    /**
+     * Steps applied.
+     */
+    uint64_t steps;
+    /**
+     * Mean sweeps per step.
+     */
+    double sweeps_mean;
+    /**
+     * Largest final relative residual E of any step.
+     */
+    double residual_max;
+    /**
+     * Largest end-of-step overlap of any step, diameters.
+     */
+    double penetration_max;
+    /**
+     * Steps whose solver stopped unconverged.
+     */
+    uint64_t unconverged_steps;
+    /**
+     * Released disks that reached the per-disk step cap.
+     */
+    uint64_t settle_cap_hits;
+    /**
+     * Total sweeps.
+     */
+    uint64_t sweeps;
+    /**
+     * Largest per-contact residual of any step, units of g dt.
+     */
+    double residual_contact_max;
+    /**
+     * Disks released (deposition) or 0 (relaxation).
+     */
+    uint64_t disks;
+    /**
+     * Largest number of contacts in any step.
+     */
+    uint64_t contacts_max;
+} GbRunSummary;
+
+/**
+ * What `gb_cd_relax()` reports (the kernel's `RelaxSummary`).
+ */
+typedef struct GbRelaxSummary {
+    /**
+     * The steps.
+     */
+    struct GbRunSummary run;
+    /**
+     * Solid fraction before (default metric options; NaN if the band is empty).
+     */
+    double rho_before;
+    /**
+     * Solid fraction after.
+     */
+    double rho_after;
+    /**
+     * Largest displacement of a mobile disk, diameters.
+     */
+    double disp_max;
+    /**
+     * Mean displacement of the mobile disks, diameters.
+     */
+    double disp_mean;
+    /**
+     * 1 if the bed settled, 0 if the step cap stopped it.
+     */
+    uint32_t settled;
+    /**
+     * Always 0.
+     */
+    uint32_t reserved;
+} GbRelaxSummary;
+
+/**
+ * Cumulative counters of a CD bed (the kernel's `CdCounters`).
+ */
+typedef struct GbCdCounters {
+    /**
+     * Time steps applied.
+     */
+    uint64_t steps;
+    /**
+     * Gauss-Seidel sweeps over all steps.
+     */
+    uint64_t sweeps;
+    /**
+     * Steps whose solver stopped before reaching the tolerance.
+     */
+    uint64_t unconverged_steps;
+    /**
+     * The part of `unconverged_steps` stopped on a stall.
+     */
+    uint64_t stalled_steps;
+    /**
+     * End-of-step speeds scaled down to v_max + g dt.
+     */
+    uint64_t speed_clamps;
+    /**
+     * Released disks whose settling reached the step cap.
+     */
+    uint64_t settle_cap_hits;
+    /**
+     * Disks released by CD deposition.
+     */
+    uint64_t released;
+    /**
+     * Steps refused for contact capacity (a diagnostic, not part of the state hash).
+     */
+    uint64_t capacity_refusals;
+} GbCdCounters;
+
+/**
+ * Derived quantities and contact bookkeeping of a CD bed.
+ */
+typedef struct GbCdInfo {
+    /**
+     * Alert distance of the detection, diameters (`docs/cd.md`, section 3).
+     */
+    double alert_distance;
+    /**
+     * mu_r = tan theta_c (INFINITY at 90 degrees).
+     */
+    double mu_r;
+    /**
+     * Mean disk mass, the mass unit of the force readers (density units x d^2).
+     */
+    double mass_mean;
+    /**
+     * Contacts in the last step's list.
+     */
+    uint64_t contacts;
+    /**
+     * Contact capacity.
+     */
+    uint64_t contact_capacity;
+    /**
+     * Contacts the last refused step would have needed (0 if none was refused).
+     */
+    uint64_t contacts_needed;
+    /**
+     * Consecutive quiet steps up to now.
+     */
+    uint32_t quiet_steps;
+    /**
+     * Always 0.
+     */
+    uint32_t reserved;
+} GbCdInfo;
+
+/**
+ * Motion state of one disk (the kernel's `Body` without its solver scratch). Lengths in
+ * diameters, time in seconds; same indices as `gb_bed_disks()`.
+ */
+typedef struct GbBody {
+    /**
+     * Velocity x, d/s.
+     */
+    double vx;
+    /**
+     * Velocity y, d/s.
+     */
+    double vy;
+    /**
+     * Angular velocity, rad/s (counter-clockwise positive).
+     */
+    double w;
+    /**
+     * Rotation angle, rad.
+     */
+    double angle;
+    /**
+     * Displacement x since the last reset (unwrapped across the periodic seam), d.
+     */
+    double ux;
+    /**
+     * Displacement y since the last reset, d.
+     */
+    double uy;
+    /**
+     * 1 for a fixed disk (the base row), else 0.
+     */
+    uint32_t fixed;
+    /**
+     * Always 0.
+     */
+    uint32_t reserved;
+} GbBody;
+
+/**
+ * One contact force of the last step (the kernel's `ContactForce`): the step's impulse over
+ * dt, in units of the weight m g of a mean disk (torques in m g d). `n` points from the
+ * antagonist `j` to the candidate `i`, t = (-n_y, n_x).
+ */
+typedef struct GbContactForce {
+    /**
+     * Normal x component.
+     */
+    double nx;
+    /**
+     * Normal y component.
+     */
+    double ny;
+    /**
+     * Normal force N on `i` (>= 0).
+     */
+    double normal;
+    /**
+     * Tangential force T on `i` along t.
+     */
+    double tangential;
+    /**
+     * Contact torque M on `i`.
+     */
+    double torque;
+    /**
+     * |M| / (mu_r rho N): 1 at the rolling threshold (0 with no force or infinite mu_r).
+     */
+    double mobilisation;
+    /**
+     * Candidate disk (mobile).
+     */
+    uint32_t i;
+    /**
+     * Antagonist disk, or 0xFFFFFFFC (left wall), 0xFFFFFFFD (right wall), 0xFFFFFFFE (floor).
+     */
+    uint32_t j;
+    /**
+     * Case of the local solution (0 open, 1 stick, 2/3 rolling, 4..9 sliding; `docs/cd.md`).
+     */
+    uint32_t case_;
+    /**
+     * Periodic image of `j` (0 nearest, +-1 the second image).
+     */
+    int32_t image;
+} GbContactForce;
+
+/**
+ * Net force and torque on one disk from the last step's impulses plus its weight, units of
+ * m g and m g d (zero for a disk in static equilibrium; fixed disks: contact forces only).
+ */
+typedef struct GbNetForce {
+    /**
+     * Net force, x.
+     */
+    double fx;
+    /**
+     * Net force, y.
+     */
+    double fy;
+    /**
+     * Net torque.
+     */
+    double torque;
+} GbNetForce;
 
 #ifdef __cplusplus
 extern "C" {
@@ -767,6 +1281,249 @@ GbStatus gb_bed_snapshot_restore(void *mem,
                                  size_t snapshot_len,
                                  size_t capacity,
                                  struct GbBed **out);
+
+/**
+ * A CD definition with every field at its default (the paper's g = 100 m/s^2, dt = 0.003 s,
+ * v_max = 0.3 m/s, no sliding, rolling radius r_i; solver tolerance 1e-6; `docs/cd.md`) and
+ * the cookie set. In a build without the `cd` feature: all zeros (every use is refused).
+ */
+struct GbCdDef gb_cd_def_default(void);
+
+/**
+ * Alignment, in bytes, of the memory given to `gb_cd_init()`: the same as `gb_bed_align()`
+ * (8 on x86_64 and Cortex-M).
+ */
+size_t gb_cd_align(void);
+
+/**
+ * Exact number of bytes a CD bed made from `bed_def` and `cd_def`, with room for
+ * `disk_capacity` disks (base included, as in `gb_bed_size`) and `contact_capacity` contacts,
+ * needs; a multiple of `gb_cd_align()`. Everything lives in these bytes: the bed, the bodies,
+ * the contact list with its warm-start impulses and the solver's scratch.
+ *
+ * A bed of N disks has at most about 3 N contacts within the alert distance (rarely above
+ * 2.5 N); `3 * disk_capacity + 64` is a safe contact capacity.
+ *
+ * Fails with the kernel's validation of both definitions (`GB_STATUS_NON_FINITE`,
+ * `GB_STATUS_INVALID_ARGUMENT`, ...; `docs/cd.md` section 2), `GB_STATUS_UNINITIALIZED_DEF`,
+ * `GB_STATUS_INVALID_ENUM`, and `GB_STATUS_INVALID_ARGUMENT` when `disk_capacity` is below the
+ * base count or above 2^32 - 2, `contact_capacity` above 2^31 - 1, or the size does not fit in
+ * `size_t`.
+ *
+ * # Safety
+ * `bed_def` and `cd_def` must be NULL or point to readable definitions; `out_bytes` must be
+ * NULL or point to a writable `size_t`. Calling with NULL is fine. `*out_bytes` is written
+ * only on success.
+ */
+GB_MUST_USE
+GbStatus gb_cd_size(const struct GbBedDef *bed_def,
+                    const struct GbCdDef *cd_def,
+                    size_t disk_capacity,
+                    size_t contact_capacity,
+                    size_t *out_bytes);
+
+/**
+ * Places a new CD bed in the caller's memory `[mem, mem + len)` and returns it in `*out`:
+ * the bed of `bed_def` (base row laid), then `ca_disks` disks deposited by the critical-angle
+ * model (0 for none; a CA packing to relax with `gb_cd_relax`), then every disk a body at
+ * rest (base disks fixed).
+ *
+ * `mem` must be aligned to `gb_cd_align()` (`GB_STATUS_MISALIGNED`) and `len` at least
+ * `gb_cd_size(bed_def, cd_def, disk_capacity, contact_capacity)`
+ * (`GB_STATUS_BUFFER_TOO_SMALL`). `ca_disks` above the free places gives
+ * `GB_STATUS_CAPACITY_EXCEEDED` (`GB_STATUS_UNSUPPORTED` in a build without the `ca`
+ * feature, for `ca_disks > 0`). As `gb_bed_init`: `*out == mem`, exactly `gb_cd_size()` bytes
+ * used, nothing kept or allocated, and on failure nothing written (a bed already in `mem`
+ * stays intact).
+ *
+ * # Safety
+ * As `gb_bed_init`, with `cd_def` NULL or a readable `GbCdDef`, and `out` NULL or a writable
+ * `GbCdBed*` outside `mem`.
+ */
+GB_MUST_USE
+GbStatus gb_cd_init(void *mem,
+                    size_t len,
+                    const struct GbBedDef *bed_def,
+                    const struct GbCdDef *cd_def,
+                    size_t disk_capacity,
+                    size_t contact_capacity,
+                    size_t ca_disks,
+                    struct GbCdBed **out);
+
+/**
+ * Marks the CD bed as released (its magic is cleared; later calls with it return
+ * `GB_STATUS_NOT_INITIALIZED`). Nothing is freed. Optional.
+ *
+ * # Safety
+ * `bed` must be NULL or a pointer into memory the caller owns (see `gb_cd_step`).
+ */
+GB_MUST_USE GbStatus gb_cd_deinit(struct GbCdBed *bed);
+
+/**
+ * The CD bed as a `const GbBed *`, for the critical-angle readers: `gb_bed_len`,
+ * `gb_bed_disks`, `gb_bed_measure`, `gb_bed_contacts`, `gb_bed_angle_histogram`,
+ * `gb_bed_state_hash` (the bed part only; `gb_cd_state_hash` covers everything), ... The
+ * pointer is `bed` itself. `gb_bed_deposit` and the snapshot functions refuse it
+ * (`GB_STATUS_WRONG_KIND`).
+ *
+ * # Safety
+ * As `gb_cd_state_hash`, with `out_bed` a writable `const GbBed *` outside the bed.
+ */
+GB_MUST_USE GbStatus gb_cd_as_bed(const struct GbCdBed *bed, const struct GbBed **out_bed);
+
+/**
+ * Replaces the bed's CD definition (validated against its bed definition; on error nothing
+ * changes). Bodies, contacts, warm start and counters are kept, so the tolerance, the step
+ * caps or the solver options can change between runs on one bed.
+ *
+ * # Safety
+ * As `gb_cd_step`, with `def` NULL or a readable `GbCdDef` outside the bed.
+ */
+GB_MUST_USE GbStatus gb_cd_set_def(struct GbCdBed *bed, const struct GbCdDef *def);
+
+/**
+ * Advances the bed by one Moreau-Jean time step (`docs/cd.md`, section 3) and writes what it
+ * did to `*out`. With more contacts than the contact capacity it returns
+ * `GB_STATUS_CONTACT_CAPACITY_EXCEEDED` and the bed is unchanged (`gb_cd_info` reports the
+ * contacts needed; `gb_cd_counters` counts the refusal, outside the state hash).
+ *
+ * # Safety
+ * `bed` must be NULL or a `GbCdBed*` from `gb_cd_init()` whose memory the caller still owns
+ * (as for `gb_bed_deposit`); `out` must be NULL or point to a writable `GbStepStats` outside
+ * the bed. No other call may use the same bed at the same time.
+ */
+GB_MUST_USE GbStatus gb_cd_step(struct GbCdBed *bed, struct GbStepStats *out);
+
+/**
+ * CD deposition of `n` disks (the paper's Sec. IV.A; `docs/cd.md`, section 6): the disks of
+ * the bed's drop sequence, released one at a time at rest just above the bed, each after the
+ * bed has settled or the per-disk step cap was reached. Writes the run's summary to `*out`.
+ *
+ * With fewer than `n` places left it returns `GB_STATUS_CAPACITY_EXCEEDED` and the bed is
+ * unchanged. **The one partial failure**: when a step of the run needs more contacts than the
+ * contact capacity, the run stops with `GB_STATUS_CONTACT_CAPACITY_EXCEEDED` at that step;
+ * the disks released and the steps applied before it stay (the bed is consistent, and
+ * `gb_cd_counters` says how far it got), the refused step is not applied, `*out` is not
+ * written. A caller that needs all-or-nothing copies the bed's `gb_cd_size()` bytes first
+ * (a bed is plain data) and copies them back on failure.
+ *
+ * # Safety
+ * As `gb_cd_step`, with `out` a writable `GbRunSummary`.
+ */
+GB_MUST_USE GbStatus gb_cd_deposit(struct GbCdBed *bed, size_t n, struct GbRunSummary *out);
+
+/**
+ * Relaxes the bed as it is (the paper's relaxation of a CA packing; `docs/cd.md`, section 6):
+ * every velocity and displacement set to zero, then steps until settled (at most
+ * `relax_max_steps`). Writes the summary to `*out` and, unless `displacement` is NULL (with
+ * `cap == 0`), the displacement magnitude of every disk, in diameters, to
+ * `displacement[0..gb_bed_len)` (`cap` below the disk count: `GB_STATUS_BUFFER_TOO_SMALL`,
+ * nothing done).
+ *
+ * A step that needs more contacts than the contact capacity stops the run with
+ * `GB_STATUS_CONTACT_CAPACITY_EXCEEDED`, as in `gb_cd_deposit`: the motion reset and the steps
+ * before stay, no output is written.
+ *
+ * # Safety
+ * As `gb_cd_step`; `displacement` must be NULL (with `cap == 0`) or point to `cap` writable
+ * doubles outside the bed; `out` must point to a writable `GbRelaxSummary` outside the bed.
+ */
+GB_MUST_USE
+GbStatus gb_cd_relax(struct GbCdBed *bed,
+                     double *displacement,
+                     size_t cap,
+                     struct GbRelaxSummary *out);
+
+/**
+ * The bed's CD counters (cumulative).
+ *
+ * # Safety
+ * As `gb_cd_state_hash`, with `out` a writable `GbCdCounters`.
+ */
+GB_MUST_USE GbStatus gb_cd_counters(const struct GbCdBed *bed, struct GbCdCounters *out);
+
+/**
+ * Statistics of the last step applied (all zeros before the first).
+ *
+ * # Safety
+ * As `gb_cd_state_hash`, with `out` a writable `GbStepStats`.
+ */
+GB_MUST_USE GbStatus gb_cd_last_step(const struct GbCdBed *bed, struct GbStepStats *out);
+
+/**
+ * Alert distance, mu_r, force unit and contact bookkeeping of the bed.
+ *
+ * # Safety
+ * As `gb_cd_state_hash`, with `out` a writable `GbCdInfo`.
+ */
+GB_MUST_USE GbStatus gb_cd_info(const struct GbCdBed *bed, struct GbCdInfo *out);
+
+/**
+ * The kernel's 64-bit FNV-1a hash of the whole CD bed (`CdRef::state_hash`: the bed's hash,
+ * every body, every contact with its impulses, the counters and the sweep stream). Equal
+ * hashes mean bit-identical CD beds; the C, C++, Fortran and Rust drivers compare it.
+ *
+ * # Safety
+ * `bed` must be NULL or a `GbCdBed*` from `gb_cd_init()` whose memory the caller still owns
+ * (readers may run at the same time as other readers, not with `gb_cd_step`, `gb_cd_deposit`,
+ * `gb_cd_relax` or `gb_cd_set_def`); `out_hash` must be NULL or point to a writable `uint64_t`
+ * outside the bed. `*out_hash` is written only on success.
+ */
+GB_MUST_USE GbStatus gb_cd_state_hash(const struct GbCdBed *bed, uint64_t *out_hash);
+
+/**
+ * Number of contacts of the last step whose normal force exceeds `threshold` (units of the
+ * mean disk weight m g; e.g. 1e-6). NaN gives `GB_STATUS_NON_FINITE`.
+ *
+ * # Safety
+ * As `gb_cd_state_hash`, with `out_count` a writable `size_t`.
+ */
+GB_MUST_USE
+GbStatus gb_cd_force_bearing(const struct GbCdBed *bed,
+                             double threshold,
+                             size_t *out_count);
+
+/**
+ * Copies the motion state of every disk (same indices as `gb_bed_disks`) into
+ * `out[0..count)` and sets `*out_count = count`. Buffer rules as `gb_bed_disks`: `out = NULL`
+ * with `cap = 0` only counts; `cap < count` gives `GB_STATUS_BUFFER_TOO_SMALL`, nothing written.
+ *
+ * # Safety
+ * As `gb_cd_state_hash`; `out` must be NULL (with `cap == 0`) or point to `cap` writable
+ * `GbBody`s outside the bed; `out_count` must point to a writable `size_t`.
+ */
+GB_MUST_USE
+GbStatus gb_cd_bodies(const struct GbCdBed *bed,
+                      struct GbBody *out,
+                      size_t cap,
+                      size_t *out_count);
+
+/**
+ * Copies the contact forces of the last step (the contact list order: by higher disk index,
+ * then lower index or wall code, then image) into `out[0..count)` and sets
+ * `*out_count = count`. Buffer rules as `gb_cd_bodies`.
+ *
+ * # Safety
+ * As `gb_cd_bodies`, with `GbContactForce`s.
+ */
+GB_MUST_USE
+GbStatus gb_cd_forces(const struct GbCdBed *bed,
+                      struct GbContactForce *out,
+                      size_t cap,
+                      size_t *out_count);
+
+/**
+ * Net force and torque of every disk from the last step's impulses plus its weight into
+ * `out[0..count)`, count = `gb_bed_len`; `*out_count = count`. Buffer rules as `gb_cd_bodies`.
+ *
+ * # Safety
+ * As `gb_cd_bodies`, with `GbNetForce`s.
+ */
+GB_MUST_USE
+GbStatus gb_cd_net_forces(const struct GbCdBed *bed,
+                          struct GbNetForce *out,
+                          size_t cap,
+                          size_t *out_count);
 
 #ifdef __cplusplus
 }  // extern "C"

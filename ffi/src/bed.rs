@@ -16,11 +16,12 @@
 //! on its capacity and definition; so granbed takes the second form, a size query plus
 //! placement (`gb_bed_size`/`gb_bed_align`/`gb_bed_init`).
 //!
-//! ## Room for contact dynamics
-//! `kind` says what the block holds (`KIND_CA` today). A contact-dynamics bed will be another
-//! kind with more arrays after these (its own size and init functions next to these); the
-//! readers, the metrics and the hash work on any kind through the offsets in the header, and
-//! `gb_bed_deposit` is the critical-angle deposition, refused for other kinds.
+//! ## Contact-dynamics beds
+//! `kind` says what the block holds: `KIND_CA` (this layout) or `KIND_CD` (`cd.rs`: the same
+//! header and state first, then the CD header and state, then these arrays, then the CD
+//! arrays). The readers, the metrics and the hash here work on both kinds through the offsets
+//! in the header; `gb_bed_deposit` (the critical-angle deposition) and the snapshot functions
+//! refuse a CD bed with `GB_STATUS_WRONG_KIND`.
 //!
 //! ## Checks on every `GbBed*`
 //! NULL (`GB_STATUS_NULL_ARGUMENT`), alignment (`GB_STATUS_MISALIGNED`), then the magic
@@ -108,6 +109,9 @@ impl From<Counters> for GbCounters {
 pub(crate) const BED_MAGIC: u32 = 0x4445_4247;
 /// `kind` of a critical-angle bed (disks, links, grid).
 pub(crate) const KIND_CA: u32 = 1;
+/// `kind` of a contact-dynamics bed (`cd.rs`: the CA arrays plus bodies, contacts, slots).
+#[cfg_attr(not(feature = "cd"), allow(dead_code))]
+pub(crate) const KIND_CD: u32 = 2;
 /// Format number of [`Header`]; bumped whenever the block layout changes.
 pub(crate) const HEADER_FORMAT: u32 = 1;
 
@@ -152,7 +156,7 @@ const fn max(a: usize, b: usize) -> usize {
 pub(crate) const BED_ALIGN: usize = max(max(align_of::<Block>(), align_of::<Disk>()), 4);
 
 /// Rounds `n` up to a multiple of `a` (a power of two), `None` on overflow.
-const fn round_up(n: usize, a: usize) -> Option<usize> {
+pub(crate) const fn round_up(n: usize, a: usize) -> Option<usize> {
     match n.checked_add(a - 1) {
         Some(v) => Some(v & !(a - 1)),
         None => None,
@@ -162,22 +166,37 @@ const fn round_up(n: usize, a: usize) -> Option<usize> {
 /// The header a bed of `capacity` disks and `grid_words` grid words gets (magic not set).
 /// `None` when the size overflows `size_t`.
 pub(crate) fn plan(kind: u32, capacity: usize, grid_words: usize) -> Option<Header> {
-    let disks_off = round_up(size_of::<Block>(), align_of::<Disk>())?;
+    plan_after(kind, size_of::<Block>(), capacity, grid_words).map(|(h, _)| h)
+}
+
+/// As [`plan`] for a block whose fixed head is `head` bytes long: the header (with `bytes`
+/// covering the three arrays) and the unrounded end of the grid, where a longer block (a CD
+/// bed) puts more arrays.
+pub(crate) fn plan_after(
+    kind: u32,
+    head: usize,
+    capacity: usize,
+    grid_words: usize,
+) -> Option<(Header, usize)> {
+    let disks_off = round_up(head, align_of::<Disk>())?;
     let next_off = disks_off.checked_add(capacity.checked_mul(size_of::<Disk>())?)?;
     let grid_off = next_off.checked_add(capacity.checked_mul(size_of::<u32>())?)?;
     let end = grid_off.checked_add(grid_words.checked_mul(size_of::<u32>())?)?;
-    Some(Header {
-        magic: 0,
-        kind,
-        format: HEADER_FORMAT,
-        reserved: 0,
-        bytes: round_up(end, BED_ALIGN)?,
-        capacity,
-        grid_words,
-        disks_off,
-        next_off,
-        grid_off,
-    })
+    Some((
+        Header {
+            magic: 0,
+            kind,
+            format: HEADER_FORMAT,
+            reserved: 0,
+            bytes: round_up(end, BED_ALIGN)?,
+            capacity,
+            grid_words,
+            disks_off,
+            next_off,
+            grid_off,
+        },
+        end,
+    ))
 }
 
 /// Kernel layout and block header for a definition and capacity.
@@ -190,13 +209,14 @@ fn plan_for(def: &GbBedDef, capacity: usize) -> Result<(kernel::BedDef, Layout, 
 }
 
 /// Reads and checks the header of a bed: magic first (4 bytes, nothing else is read when it
-/// is wrong), then the whole header against a freshly computed plan.
+/// is wrong), then the whole header against a freshly computed plan (for a CD bed, the CD
+/// header too).
 ///
 /// # Safety
 /// When non-NULL and aligned, `bed` must point to memory the caller owns, at least 4 bytes and,
-/// when those hold the magic, a whole block made by `gb_bed_init` (the contract of every
-/// `gb_bed_*` function).
-unsafe fn header(bed: *const GbBed) -> Result<Header, GbStatus> {
+/// when those hold the magic, a whole block made by `gb_bed_init` or `gb_cd_init` (the contract
+/// of every `gb_bed_*` and `gb_cd_*` function).
+pub(crate) unsafe fn header(bed: *const GbBed) -> Result<Header, GbStatus> {
     let blk = bed.cast::<Block>();
     ptr::check(blk)?;
     // Safety: non-NULL and aligned for `Block` (checked); the caller owns at least the 4 bytes
@@ -207,8 +227,14 @@ unsafe fn header(bed: *const GbBed) -> Result<Header, GbStatus> {
     }
     // Safety: the magic says `gb_bed_init` wrote a whole header here.
     let h = unsafe { core::ptr::addr_of!((*blk).head).read() };
-    let expect = plan(h.kind, h.capacity, h.grid_words).ok_or(GbStatus::NotInitialized)?;
-    if h.kind != KIND_CA || h != (Header { magic, ..expect }) {
+    let ok = match h.kind {
+        KIND_CA => plan(KIND_CA, h.capacity, h.grid_words) == Some(Header { magic: 0, ..h }),
+        // Safety: the magic and the kind say `gb_cd_init` wrote a whole CD block here.
+        #[cfg(feature = "cd")]
+        KIND_CD => unsafe { crate::cd::cd_header_ok(bed, &h) },
+        _ => false,
+    };
+    if !ok {
         return Err(GbStatus::NotInitialized);
     }
     Ok(h)
@@ -217,7 +243,7 @@ unsafe fn header(bed: *const GbBed) -> Result<Header, GbStatus> {
 /// The header agrees with the state record: same capacity, and exactly the grid words of the
 /// state's grid. (The header check alone misses a grid-word count that is off by one when the
 /// block's rounding to `BED_ALIGN` hides it: fuzz finding F4, docs/reliability.md.)
-fn consistent(state: &BedState, h: &Header) -> bool {
+pub(crate) fn consistent(state: &BedState, h: &Header) -> bool {
     let g = state.grid_dims();
     state.capacity() == h.capacity
         && kernel::grid::GridDims::words(g.ncol, g.nrow) == h.grid_words
@@ -251,13 +277,31 @@ pub(crate) unsafe fn view<'a>(bed: *const GbBed) -> Result<(BedRef<'a>, Span), G
     Ok((r, Span::of(bed, h.bytes)))
 }
 
-/// A mutable view of a checked bed, and the byte range the block covers.
+/// As [`view`], for a critical-angle bed only (`GB_STATUS_WRONG_KIND` for a CD bed): the
+/// functions that would lose or corrupt the CD part (snapshots) use it.
+///
+/// # Safety
+/// As [`view`].
+pub(crate) unsafe fn view_ca<'a>(bed: *const GbBed) -> Result<(BedRef<'a>, Span), GbStatus> {
+    // Safety: forwarded contract.
+    if unsafe { header(bed) }?.kind != KIND_CA {
+        return Err(GbStatus::WrongKind);
+    }
+    // Safety: forwarded contract.
+    unsafe { view(bed) }
+}
+
+/// A mutable view of a checked critical-angle bed (`GB_STATUS_WRONG_KIND` for a CD bed,
+/// whose disks move only by its own functions), and the byte range the block covers.
 ///
 /// # Safety
 /// As [`header`]; nothing else may read or write the bed while the view lives.
 unsafe fn view_mut<'a>(bed: *mut GbBed) -> Result<(BedMut<'a>, Span), GbStatus> {
     // Safety: forwarded contract.
     let h = unsafe { header(bed) }?;
+    if h.kind != KIND_CA {
+        return Err(GbStatus::WrongKind);
+    }
     let base = bed.cast::<u8>();
     let blk = bed.cast::<Block>();
     // Safety: as in `view`; the regions are disjoint, so the four unique borrows do not alias.

@@ -32,6 +32,7 @@
 #![warn(clippy::undocumented_unsafe_blocks)]
 
 pub mod bed;
+pub mod cd;
 pub mod def;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;

@@ -27,7 +27,7 @@
 //! another kind with its own payload, restored into a block of its own kind by the same two
 //! functions (the header says which).
 
-use crate::bed::{BED_ALIGN, BED_MAGIC, Block, GbBed, Header, KIND_CA, Span, plan, view};
+use crate::bed::{BED_ALIGN, BED_MAGIC, Block, GbBed, Header, KIND_CA, Span, plan, view_ca};
 use crate::ptr;
 use crate::status::GbStatus;
 use core::ffi::c_void;
@@ -154,7 +154,7 @@ pub unsafe extern "C" fn gb_bed_snapshot_size(
     ptr::status((|| {
         let out = ptr::output(out_bytes)?;
         // Safety: forwarded contract.
-        let (b, span) = unsafe { view(bed) }?;
+        let (b, span) = unsafe { view_ca(bed) }?;
         span.disjoint(out.cast_const(), 1)?;
         let n = k::size(&b)?;
         // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
@@ -186,7 +186,7 @@ pub unsafe extern "C" fn gb_bed_snapshot_save(
         ptr::buffer(buf, len)?;
         let out = ptr::output(out_written)?;
         // Safety: forwarded contract.
-        let (b, span) = unsafe { view(bed) }?;
+        let (b, span) = unsafe { view_ca(bed) }?;
         span.disjoint(buf.cast_const(), len)?;
         span.disjoint(out.cast_const(), 1)?;
         let need = k::size(&b)?;

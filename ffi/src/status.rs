@@ -36,6 +36,13 @@ pub enum GbStatus {
     Unsupported = 7,
     /// A panic was caught at the boundary (reserved: this build aborts on panic instead).
     Panic = 8,
+    /// The bed is of the wrong kind for the call: a critical-angle bed given to a `gb_cd_*`
+    /// function, or a contact-dynamics bed given to `gb_bed_deposit` or a snapshot function.
+    WrongKind = 9,
+    /// A contact-dynamics step needs more contacts than the bed's contact capacity
+    /// (`gb_cd_info()` reports how many it needed). `gb_cd_step` is refused with the bed
+    /// unchanged; `gb_cd_deposit` and `gb_cd_relax` stop at the refused step (see their docs).
+    ContactCapacityExceeded = 10,
     /// A floating-point parameter is NaN or infinite (kernel `Error::NonFinite`).
     NonFinite = 100,
     /// The critical angle is outside [0, 90] degrees (kernel `Error::ThetaOutOfRange`).
@@ -83,7 +90,7 @@ impl From<Error> for GbStatus {
 
 /// Every status, in number order (`gb_status_string` and the tests). Not `pub`: cbindgen would
 /// export it as a macro.
-pub(crate) const ALL_STATUSES: [GbStatus; 20] = [
+pub(crate) const ALL_STATUSES: [GbStatus; 22] = [
     GbStatus::Ok,
     GbStatus::NullArgument,
     GbStatus::BufferTooSmall,
@@ -93,6 +100,8 @@ pub(crate) const ALL_STATUSES: [GbStatus; 20] = [
     GbStatus::InvalidEnum,
     GbStatus::Unsupported,
     GbStatus::Panic,
+    GbStatus::WrongKind,
+    GbStatus::ContactCapacityExceeded,
     GbStatus::NonFinite,
     GbStatus::ThetaOutOfRange,
     GbStatus::InvalidRadius,
@@ -125,6 +134,10 @@ impl GbStatus {
             GbStatus::InvalidEnum => c"enum value out of range",
             GbStatus::Unsupported => c"not supported by this build",
             GbStatus::Panic => c"internal error (panic)",
+            GbStatus::WrongKind => {
+                c"bed of the wrong kind (critical-angle vs contact-dynamics) for this function"
+            }
+            GbStatus::ContactCapacityExceeded => c"contact capacity of the contact-dynamics bed exhausted",
             GbStatus::NonFinite => c"a parameter is NaN or infinite",
             GbStatus::ThetaOutOfRange => c"critical angle outside [0, 90] degrees",
             GbStatus::InvalidRadius => c"radius must be positive and radius_max >= radius",

@@ -172,7 +172,7 @@ fn status_numbers_and_texts() {
         assert_eq!(GbStatus::from_u32(s as u32), Some(s));
     }
     assert_eq!(GbStatus::Ok as u32, 0);
-    for v in [9, 99, 111, 1000, u32::MAX] {
+    for v in [11, 99, 111, 1000, u32::MAX] {
         // Safety: as above.
         let t = unsafe { CStr::from_ptr(gb_status_string(v)) };
         assert_eq!(t.to_bytes(), b"unknown status");

@@ -143,7 +143,7 @@ int main(void)
         unsigned s;
         for (s = 0; s < 300; s++) CHECK(gb_status_string(s) != NULL);
         CHECK(strcmp(gb_status_string(GB_STATUS_OK), "success") == 0);
-        CHECK(strcmp(gb_status_string(9), "unknown status") == 0);
+        CHECK(strcmp(gb_status_string(11), "unknown status") == 0);
         CHECK(strcmp(gb_status_string(0xFFFFFFFFu), "unknown status") == 0);
         CHECK(strcmp(gb_status_string(GB_STATUS_CAPACITY_EXCEEDED), "disk capacity exhausted") == 0);
     }
