@@ -41,6 +41,8 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_STATUS_INVALID_ENUM = 6_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_UNSUPPORTED = 7_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_PANIC = 8_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_STATUS_WRONG_KIND = 9_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_STATUS_CONTACT_CAPACITY_EXCEEDED = 10_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_NON_FINITE = 100_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_THETA_OUT_OF_RANGE = 101_c_int32_t
     integer(c_int32_t), parameter, public :: GB_STATUS_INVALID_RADIUS = 102_c_int32_t
@@ -60,6 +62,15 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_BOTTOM_FLOOR = 1_c_int32_t
     integer(c_int32_t), parameter, public :: GB_BAND_STANDARD = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_BAND_BOTTOM70 = 1_c_int32_t
+
+    !> GbRollingRadius, GbSweepOrder: values of GbCdDef%rolling_radius and GbCdDef%order.
+    integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_CANDIDATE = 0_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_REDUCED = 1_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_MEAN = 2_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_MAX = 3_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_FORWARD = 0_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_ALTERNATING = 1_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_SHUFFLED = 2_c_int32_t
 
     !> Everything a bed is made from; get one from gb_bed_def_default() (units: diameters,
     !> degrees; see granbed.h for ranges and defaults).
@@ -136,12 +147,145 @@ module granbed
         real(c_double) :: r
     end type GbDisk
 
+    !> Contact-dynamics parameters; get one from gb_cd_def_default() (units and ranges: granbed.h
+    !> and docs/cd.md). mu_s defaults to +infinity (no sliding).
+    type, bind(C), public :: GbCdDef
+        real(c_double) :: diameter_m
+        real(c_double) :: gravity
+        real(c_double) :: dt
+        real(c_double) :: v_max
+        real(c_double) :: theta
+        real(c_double) :: density
+        real(c_double) :: mu_s
+        real(c_double) :: alert_margin
+        real(c_double) :: push_out
+        real(c_double) :: tolerance
+        real(c_double) :: max_factor
+        real(c_double) :: relaxation
+        real(c_double) :: settle_speed
+        real(c_double) :: release_gap
+        integer(c_int32_t) :: rolling_radius
+        integer(c_int32_t) :: order
+        integer(c_int32_t) :: max_sweeps
+        integer(c_int32_t) :: cold_max_sweeps
+        integer(c_int32_t) :: check_interval
+        integer(c_int32_t) :: stall_sweeps
+        integer(c_int32_t) :: krylov
+        integer(c_int32_t) :: krylov_every
+        integer(c_int32_t) :: settle_steps
+        integer(c_int32_t) :: settle_max_steps
+        integer(c_int32_t) :: relax_max_steps
+        integer(c_int32_t) :: cookie
+    end type GbCdDef
+
+    !> What one contact-dynamics time step did.
+    type, bind(C), public :: GbStepStats
+        real(c_double) :: residual
+        real(c_double) :: residual_max
+        real(c_double) :: penetration_max
+        real(c_double) :: kinetic_energy
+        real(c_double) :: max_speed
+        integer(c_int32_t) :: sweeps
+        integer(c_int32_t) :: contacts
+        integer(c_int32_t) :: active
+        integer(c_int32_t) :: rolling
+        integer(c_int32_t) :: converged
+        integer(c_int32_t) :: stalled
+        integer(c_int32_t) :: clamped
+        integer(c_int32_t) :: reserved
+    end type GbStepStats
+
+    !> Summary of a run of steps (CD deposition or relaxation).
+    type, bind(C), public :: GbRunSummary
+        integer(c_int64_t) :: steps
+        real(c_double) :: sweeps_mean
+        real(c_double) :: residual_max
+        real(c_double) :: penetration_max
+        integer(c_int64_t) :: unconverged_steps
+        integer(c_int64_t) :: settle_cap_hits
+        integer(c_int64_t) :: sweeps
+        real(c_double) :: residual_contact_max
+        integer(c_int64_t) :: disks
+        integer(c_int64_t) :: contacts_max
+    end type GbRunSummary
+
+    !> What gb_cd_relax reports.
+    type, bind(C), public :: GbRelaxSummary
+        type(GbRunSummary) :: run
+        real(c_double) :: rho_before
+        real(c_double) :: rho_after
+        real(c_double) :: disp_max
+        real(c_double) :: disp_mean
+        integer(c_int32_t) :: settled
+        integer(c_int32_t) :: reserved
+    end type GbRelaxSummary
+
+    !> Cumulative counters of a CD bed.
+    type, bind(C), public :: GbCdCounters
+        integer(c_int64_t) :: steps
+        integer(c_int64_t) :: sweeps
+        integer(c_int64_t) :: unconverged_steps
+        integer(c_int64_t) :: stalled_steps
+        integer(c_int64_t) :: speed_clamps
+        integer(c_int64_t) :: settle_cap_hits
+        integer(c_int64_t) :: released
+        integer(c_int64_t) :: capacity_refusals
+    end type GbCdCounters
+
+    !> Derived quantities and contact bookkeeping of a CD bed.
+    type, bind(C), public :: GbCdInfo
+        real(c_double) :: alert_distance
+        real(c_double) :: mu_r
+        real(c_double) :: mass_mean
+        integer(c_int64_t) :: contacts
+        integer(c_int64_t) :: contact_capacity
+        integer(c_int64_t) :: contacts_needed
+        integer(c_int32_t) :: quiet_steps
+        integer(c_int32_t) :: reserved
+    end type GbCdInfo
+
+    !> Motion state of one disk of a CD bed.
+    type, bind(C), public :: GbBody
+        real(c_double) :: vx
+        real(c_double) :: vy
+        real(c_double) :: w
+        real(c_double) :: angle
+        real(c_double) :: ux
+        real(c_double) :: uy
+        integer(c_int32_t) :: fixed
+        integer(c_int32_t) :: reserved
+    end type GbBody
+
+    !> One contact force of the last step (0-based disk indices, as in C).
+    type, bind(C), public :: GbContactForce
+        real(c_double) :: nx
+        real(c_double) :: ny
+        real(c_double) :: normal
+        real(c_double) :: tangential
+        real(c_double) :: torque
+        real(c_double) :: mobilisation
+        integer(c_int32_t) :: i
+        integer(c_int32_t) :: j
+        integer(c_int32_t) :: local_case
+        integer(c_int32_t) :: image
+    end type GbContactForce
+
+    !> Net force and torque on one disk.
+    type, bind(C), public :: GbNetForce
+        real(c_double) :: fx
+        real(c_double) :: fy
+        real(c_double) :: torque
+    end type GbNetForce
+
     public :: gb_status_string, gb_version, gb_bed_def_default, gb_bed_def_base_count, &
         gb_bed_align, gb_bed_size, gb_bed_init, gb_bed_deinit, gb_bed_deposit, gb_bed_len, &
         gb_bed_capacity, gb_bed_base_count, gb_bed_counters, gb_bed_state_hash, gb_bed_disks, &
         gb_metrics_def_default, gb_bed_measure, gb_bed_contacts, gb_bed_angle_histogram, &
         gb_bed_snapshot_size, gb_bed_snapshot_save, gb_bed_snapshot_restore_size, &
-        gb_bed_snapshot_restore, gb_string
+        gb_bed_snapshot_restore, gb_cd_def_default, gb_cd_align, gb_cd_size, gb_cd_init, &
+        gb_cd_deinit, gb_cd_as_bed, gb_cd_set_def, gb_cd_step, gb_cd_deposit, gb_cd_relax, &
+        gb_cd_counters, gb_cd_last_step, gb_cd_info, gb_cd_state_hash, gb_cd_force_bearing, &
+        gb_cd_bodies, gb_cd_forces, gb_cd_net_forces, gb_string
 
     interface
         !> Static text of a status number.
@@ -352,6 +496,173 @@ module granbed
             type(c_ptr), intent(out) :: out
             integer(c_int32_t) :: status
         end function gb_bed_snapshot_restore
+
+        !> A CD definition with every field at its default and the cookie set.
+        function gb_cd_def_default() bind(C, name="gb_cd_def_default") result(def)
+            import :: GbCdDef
+            type(GbCdDef) :: def
+        end function gb_cd_def_default
+
+        !> Alignment of CD bed memory (equal to gb_bed_align()).
+        function gb_cd_align() bind(C, name="gb_cd_align") result(align)
+            import :: c_size_t
+            integer(c_size_t) :: align
+        end function gb_cd_align
+
+        !> Exact bytes of a CD bed with disk_capacity disks (base included) and contact_capacity
+        !> contacts.
+        function gb_cd_size(bed_def, cd_def, disk_capacity, contact_capacity, out_bytes) &
+                bind(C, name="gb_cd_size") result(status)
+            import :: c_int32_t, c_size_t, GbBedDef, GbCdDef
+            type(GbBedDef), intent(in) :: bed_def
+            type(GbCdDef), intent(in) :: cd_def
+            integer(c_size_t), value :: disk_capacity
+            integer(c_size_t), value :: contact_capacity
+            integer(c_size_t), intent(out) :: out_bytes
+            integer(c_int32_t) :: status
+        end function gb_cd_size
+
+        !> Places a CD bed at mem (optionally ca_disks critical-angle disks deposited first).
+        function gb_cd_init(mem, len, bed_def, cd_def, disk_capacity, contact_capacity, ca_disks, &
+                out) bind(C, name="gb_cd_init") result(status)
+            import :: c_int32_t, c_ptr, c_size_t, GbBedDef, GbCdDef
+            type(c_ptr), value :: mem
+            integer(c_size_t), value :: len
+            type(GbBedDef), intent(in) :: bed_def
+            type(GbCdDef), intent(in) :: cd_def
+            integer(c_size_t), value :: disk_capacity
+            integer(c_size_t), value :: contact_capacity
+            integer(c_size_t), value :: ca_disks
+            type(c_ptr), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_init
+
+        !> Marks the CD bed as released (optional).
+        function gb_cd_deinit(bed) bind(C, name="gb_cd_deinit") result(status)
+            import :: c_int32_t, c_ptr
+            type(c_ptr), value :: bed
+            integer(c_int32_t) :: status
+        end function gb_cd_deinit
+
+        !> The CD bed as a GbBed pointer for the gb_bed_* readers.
+        function gb_cd_as_bed(bed, out_bed) bind(C, name="gb_cd_as_bed") result(status)
+            import :: c_int32_t, c_ptr
+            type(c_ptr), value :: bed
+            type(c_ptr), intent(out) :: out_bed
+            integer(c_int32_t) :: status
+        end function gb_cd_as_bed
+
+        !> Replaces the bed's CD definition (validated; unchanged on error).
+        function gb_cd_set_def(bed, def) bind(C, name="gb_cd_set_def") result(status)
+            import :: c_int32_t, c_ptr, GbCdDef
+            type(c_ptr), value :: bed
+            type(GbCdDef), intent(in) :: def
+            integer(c_int32_t) :: status
+        end function gb_cd_set_def
+
+        !> One Moreau-Jean time step.
+        function gb_cd_step(bed, out) bind(C, name="gb_cd_step") result(status)
+            import :: c_int32_t, c_ptr, GbStepStats
+            type(c_ptr), value :: bed
+            type(GbStepStats), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_step
+
+        !> CD deposition of n disks.
+        function gb_cd_deposit(bed, n, out) bind(C, name="gb_cd_deposit") result(status)
+            import :: c_int32_t, c_ptr, c_size_t, GbRunSummary
+            type(c_ptr), value :: bed
+            integer(c_size_t), value :: n
+            type(GbRunSummary), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_deposit
+
+        !> Relaxes the bed until settled; displacement: c_loc(array) with cap >= gb_bed_len, or
+        !> c_null_ptr with cap 0.
+        function gb_cd_relax(bed, displacement, cap, out) bind(C, name="gb_cd_relax") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t, GbRelaxSummary
+            type(c_ptr), value :: bed
+            type(c_ptr), value :: displacement
+            integer(c_size_t), value :: cap
+            type(GbRelaxSummary), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_relax
+
+        !> The bed's CD counters.
+        function gb_cd_counters(bed, out) bind(C, name="gb_cd_counters") result(status)
+            import :: c_int32_t, c_ptr, GbCdCounters
+            type(c_ptr), value :: bed
+            type(GbCdCounters), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_counters
+
+        !> Statistics of the last step.
+        function gb_cd_last_step(bed, out) bind(C, name="gb_cd_last_step") result(status)
+            import :: c_int32_t, c_ptr, GbStepStats
+            type(c_ptr), value :: bed
+            type(GbStepStats), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_last_step
+
+        !> Alert distance, mu_r, force unit, contact bookkeeping.
+        function gb_cd_info(bed, out) bind(C, name="gb_cd_info") result(status)
+            import :: c_int32_t, c_ptr, GbCdInfo
+            type(c_ptr), value :: bed
+            type(GbCdInfo), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_info
+
+        !> Hash of the whole CD bed.
+        function gb_cd_state_hash(bed, out_hash) bind(C, name="gb_cd_state_hash") result(status)
+            import :: c_int32_t, c_int64_t, c_ptr
+            type(c_ptr), value :: bed
+            integer(c_int64_t), intent(out) :: out_hash
+            integer(c_int32_t) :: status
+        end function gb_cd_state_hash
+
+        !> Contacts whose normal force exceeds threshold (units of the mean disk weight).
+        function gb_cd_force_bearing(bed, threshold, out_count) &
+                bind(C, name="gb_cd_force_bearing") result(status)
+            import :: c_double, c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            real(c_double), value :: threshold
+            integer(c_size_t), intent(out) :: out_count
+            integer(c_int32_t) :: status
+        end function gb_cd_force_bearing
+
+        !> Motion state of every disk (type(GbBody) array via c_loc).
+        function gb_cd_bodies(bed, out, cap, out_count) bind(C, name="gb_cd_bodies") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            type(c_ptr), value :: out
+            integer(c_size_t), value :: cap
+            integer(c_size_t), intent(out) :: out_count
+            integer(c_int32_t) :: status
+        end function gb_cd_bodies
+
+        !> Contact forces of the last step (type(GbContactForce) array).
+        function gb_cd_forces(bed, out, cap, out_count) bind(C, name="gb_cd_forces") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            type(c_ptr), value :: out
+            integer(c_size_t), value :: cap
+            integer(c_size_t), intent(out) :: out_count
+            integer(c_int32_t) :: status
+        end function gb_cd_forces
+
+        !> Net force and torque of every disk (type(GbNetForce) array).
+        function gb_cd_net_forces(bed, out, cap, out_count) bind(C, name="gb_cd_net_forces") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            type(c_ptr), value :: out
+            integer(c_size_t), value :: cap
+            integer(c_size_t), intent(out) :: out_count
+            integer(c_int32_t) :: status
+        end function gb_cd_net_forces
     end interface
 
     interface

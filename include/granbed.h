@@ -958,7 +958,7 @@ typedef struct GbContactForce {
     /**
      * Case of the local solution (0 open, 1 stick, 2/3 rolling, 4..9 sliding; `docs/cd.md`).
      */
-    uint32_t case_;
+    uint32_t local_case;
     /**
      * Periodic image of `j` (0 nearest, +-1 the second image).
      */

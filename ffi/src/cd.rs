@@ -266,7 +266,7 @@ pub struct GbContactForce {
     /// Antagonist disk, or 0xFFFFFFFC (left wall), 0xFFFFFFFD (right wall), 0xFFFFFFFE (floor).
     pub j: u32,
     /// Case of the local solution (0 open, 1 stick, 2/3 rolling, 4..9 sliding; `docs/cd.md`).
-    pub case: u32,
+    pub local_case: u32,
     /// Periodic image of `j` (0 nearest, +-1 the second image).
     pub image: i32,
 }
@@ -702,7 +702,7 @@ mod imp {
                 mobilisation: c.mobilisation,
                 i: c.i,
                 j: c.j,
-                case: c.case,
+                local_case: c.case,
                 image: c.image,
             }
         }

@@ -445,10 +445,12 @@ fn fortran_param(c: &str, next: Option<&str>) -> (String, String) {
     match c {
         "uint32_t" => s("integer(c_int32_t)", "value"),
         "size_t" => s("integer(c_size_t)", "value"),
-        "void *" | "const void *" | "struct GbBed *" | "const struct GbBed *" => {
-            s("type(c_ptr)", "value")
+        "void *" | "const void *" | "struct GbBed *" | "const struct GbBed *" | "struct GbCdBed *"
+        | "const struct GbCdBed *" => s("type(c_ptr)", "value"),
+        "struct GbBed **" | "struct GbCdBed **" | "const struct GbBed **" => {
+            s("type(c_ptr)", "intent(out)")
         }
-        "struct GbBed **" => s("type(c_ptr)", "intent(out)"),
+        "double" => s("real(c_double)", "value"),
         _ if buffer && c.ends_with(" *") => s("type(c_ptr)", "value"),
         "size_t *" => s("integer(c_size_t)", "intent(out)"),
         "uint64_t *" => s("integer(c_int64_t)", "intent(out)"),
@@ -485,7 +487,7 @@ fn fortran_field(c: &str) -> String {
     match c {
         "double" => "real(c_double)".into(),
         "uint64_t" => "integer(c_int64_t)".into(),
-        "uint32_t" => "integer(c_int32_t)".into(),
+        "uint32_t" | "int32_t" => "integer(c_int32_t)".into(),
         _ => match c.strip_prefix("struct ") {
             Some(t) => format!("type({})", t.to_lowercase()),
             None => panic!("no Fortran mapping for the C field type `{c}`"),
