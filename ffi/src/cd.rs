@@ -412,8 +412,12 @@ mod imp {
         let blk = bed.cast::<CdBlock>();
         // Safety: per the contract; `addr_of!` creates no reference.
         let c = unsafe { core::ptr::addr_of!((*blk).cd).read() };
-        cd_plan(h.capacity, h.grid_words, c.contacts)
-            .is_some_and(|(e, ec)| *h == Header { magic: h.magic, ..e } && c == ec)
+        cd_plan(h.capacity, h.grid_words, c.contacts).is_some_and(|(e, ec)| {
+            *h == Header {
+                magic: h.magic,
+                ..e
+            } && c == ec
+        })
     }
 
     /// Checks a `GbCdBed*`: a live bed (as every `gb_bed_*` function checks it) of kind CD.
@@ -489,14 +493,8 @@ mod imp {
                 &mut *core::ptr::addr_of_mut!((*blk).cd_state),
                 core::slice::from_raw_parts_mut(base.add(h.disks_off).cast::<Disk>(), h.capacity),
                 core::slice::from_raw_parts_mut(base.add(h.next_off).cast::<u32>(), h.capacity),
-                core::slice::from_raw_parts_mut(
-                    base.add(h.grid_off).cast::<u32>(),
-                    h.grid_words,
-                ),
-                core::slice::from_raw_parts_mut(
-                    base.add(c.bodies_off).cast::<Body>(),
-                    h.capacity,
-                ),
+                core::slice::from_raw_parts_mut(base.add(h.grid_off).cast::<u32>(), h.grid_words),
+                core::slice::from_raw_parts_mut(base.add(c.bodies_off).cast::<Body>(), h.capacity),
                 core::slice::from_raw_parts_mut(
                     base.add(c.contacts_off).cast::<CdContact>(),
                     c.contacts,
@@ -508,8 +506,8 @@ mod imp {
             return Err(GbStatus::NotInitialized);
         }
         let b = BedMut::attach(bst, disks, next, grid).map_err(|_| GbStatus::NotInitialized)?;
-        let m = CdMut::attach(b, st, bodies, contacts, slots)
-            .map_err(|_| GbStatus::NotInitialized)?;
+        let m =
+            CdMut::attach(b, st, bodies, contacts, slots).map_err(|_| GbStatus::NotInitialized)?;
         Ok((m, Span::of(bed, h.bytes)))
     }
 
@@ -775,8 +773,7 @@ mod imp {
             if !(mem as usize).is_multiple_of(BED_ALIGN) {
                 return Err(GbStatus::Misaligned);
             }
-            let (bdef, cdef, layout, mut h, c) =
-                plan_for(bd, cd, disk_capacity, contact_capacity)?;
+            let (bdef, cdef, layout, mut h, c) = plan_for(bd, cd, disk_capacity, contact_capacity)?;
             if ca_disks > layout.bed.capacity - bdef.base_count() {
                 return Err(GbStatus::CapacityExceeded);
             }
@@ -816,7 +813,10 @@ mod imp {
                 }
                 let bed = BedMut::init(
                     &mut *core::ptr::addr_of_mut!((*blk).state),
-                    core::slice::from_raw_parts_mut(base.add(h.disks_off).cast::<Disk>(), h.capacity),
+                    core::slice::from_raw_parts_mut(
+                        base.add(h.disks_off).cast::<Disk>(),
+                        h.capacity,
+                    ),
                     core::slice::from_raw_parts_mut(base.add(h.next_off).cast::<u32>(), h.capacity),
                     core::slice::from_raw_parts_mut(
                         base.add(h.grid_off).cast::<u32>(),
@@ -1239,10 +1239,7 @@ pub unsafe extern "C" fn gb_cd_deinit(bed: *mut GbCdBed) -> GbStatus {
 /// As `gb_cd_state_hash`, with `out_bed` a writable `const GbBed *` outside the bed.
 #[must_use]
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn gb_cd_as_bed(
-    bed: *const GbCdBed,
-    out_bed: *mut *const GbBed,
-) -> GbStatus {
+pub unsafe extern "C" fn gb_cd_as_bed(bed: *const GbCdBed, out_bed: *mut *const GbBed) -> GbStatus {
     // Safety: forwarded contract.
     gated!(unsafe { imp::as_bed(bed, out_bed) }; bed, out_bed)
 }

@@ -137,7 +137,9 @@ impl GbStatus {
             GbStatus::WrongKind => {
                 c"bed of the wrong kind (critical-angle vs contact-dynamics) for this function"
             }
-            GbStatus::ContactCapacityExceeded => c"contact capacity of the contact-dynamics bed exhausted",
+            GbStatus::ContactCapacityExceeded => {
+                c"contact capacity of the contact-dynamics bed exhausted"
+            }
             GbStatus::NonFinite => c"a parameter is NaN or infinite",
             GbStatus::ThetaOutOfRange => c"critical angle outside [0, 90] degrees",
             GbStatus::InvalidRadius => c"radius must be positive and radius_max >= radius",

@@ -445,7 +445,11 @@ fn fortran_param(c: &str, next: Option<&str>) -> (String, String) {
     match c {
         "uint32_t" => s("integer(c_int32_t)", "value"),
         "size_t" => s("integer(c_size_t)", "value"),
-        "void *" | "const void *" | "struct GbBed *" | "const struct GbBed *" | "struct GbCdBed *"
+        "void *"
+        | "const void *"
+        | "struct GbBed *"
+        | "const struct GbBed *"
+        | "struct GbCdBed *"
         | "const struct GbCdBed *" => s("type(c_ptr)", "value"),
         "struct GbBed **" | "struct GbCdBed **" | "const struct GbBed **" => {
             s("type(c_ptr)", "intent(out)")
