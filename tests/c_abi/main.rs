@@ -18,6 +18,11 @@
 //! - the drivers print the golden hash pinned in `kernel/tests/golden.rs` for its scene;
 //! - `snapshot.c` saves mid-deposition, restores into fresh memory and continues to the
 //!   uninterrupted run's hash (the Rust API's), under the sanitizers;
+//! - contact dynamics: the CD drivers (`examples/c/cd.c` under the sanitizers and plain,
+//!   `examples/cpp/cd.cpp`, `examples/fortran/cd.f90`) print exactly the report of the Rust API
+//!   computed here, and the Rust example `cd` built in debug and in release prints it too;
+//!   `cd_bad_input.c` gets the documented status for every bad CD input with the CD state hash
+//!   unchanged; `cd_relax.c` relaxes a CA bed to the Rust API's displacements, bit for bit;
 //! - (ignored, run by `.ci/reliability.sh`) every C program, plain `-O2 -g`, and the Fortran
 //!   driver under valgrind's memcheck with zero reports;
 //! - the documented link line is the one used here and in `examples/Makefile`, and
@@ -32,6 +37,8 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{OnceLock, RwLock, RwLockReadGuard};
+
+use granbed_tests::CdScene;
 
 /// Flags every C program here is compiled with.
 const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
@@ -930,6 +937,9 @@ fn c_bad_input_under_sanitizers() {
     let h = header_enum_constants(&header());
     for (name, _) in h.iter().filter(|(n, _)| n.starts_with("GB_STATUS_")) {
         let reserved = [
+            // Contact-dynamics statuses: produced by cd_bad_input.c (cd_bad_input_under_sanitizers).
+            "GB_STATUS_WRONG_KIND",
+            "GB_STATUS_CONTACT_CAPACITY_EXCEEDED",
             "GB_STATUS_UNSUPPORTED",
             "GB_STATUS_PANIC",
             "GB_STATUS_STORAGE_TOO_SMALL",
@@ -1190,6 +1200,9 @@ fn valgrind_reports_nothing() {
         ("sweep_c", "examples/c/sweep.c"),
         ("bad_input", "tests/c_abi/bad_input.c"),
         ("snapshot", "tests/c_abi/snapshot.c"),
+        ("cd_c", "examples/c/cd.c"),
+        ("cd_bad_input", "tests/c_abi/cd_bad_input.c"),
+        ("cd_relax", "tests/c_abi/cd_relax.c"),
     ];
     for (name, src) in progs {
         build(&cc(), C_FLAGS, &plain, &root().join(src), &o.join(name));
@@ -1235,6 +1248,22 @@ fn valgrind_reports_nothing() {
         snap.ends_with("snapshot: ok\n"),
         "snapshot.c under valgrind:\n{snap}"
     );
+    let g = CdScene::GOLDEN;
+    assert_eq!(
+        run_valgrind(&o.join("cd_c"), &[]),
+        granbed_tests::cd_report(&g),
+        "cd.c under valgrind"
+    );
+    let bad = run_valgrind(&o.join("cd_bad_input"), &[]);
+    assert!(
+        bad.ends_with(" cases passed\n"),
+        "cd_bad_input under valgrind:\n{bad}"
+    );
+    assert_eq!(
+        run_valgrind(&o.join("cd_relax"), &[]),
+        granbed_tests::cd_relax_report(&g, g.disks),
+        "cd_relax.c under valgrind"
+    );
 }
 
 /// `soak.c` (run by hand at 100 000 disks, docs/reliability.md) on a small scene, so that it
@@ -1261,4 +1290,201 @@ fn c_soak_small_scene() {
             && done.contains("3 snapshot round trips"),
         "{done}"
     );
+}
+
+/// CD scenes the drivers run: the golden one first, then a narrower, steeper one.
+const CD_SCENES: &[CdScene] = &[
+    CdScene::GOLDEN,
+    CdScene {
+        width: 6.0,
+        theta_c_deg: 60.0,
+        seed: 3,
+        disks: 12,
+        steps: 5,
+    },
+];
+
+/// Runs the Rust example `cd` (the Rust twin of `examples/c/cd.c`), built in release or in
+/// debug (the dev profile: no optimisation, overflow checks on).
+fn rust_cd_example(release: bool, args: &[&str]) -> String {
+    let mut cmd = Command::new(env!("CARGO"));
+    cmd.current_dir(root())
+        .args(["run", "-q", "-p", "granbed-tests", "--example", "cd"]);
+    if release {
+        cmd.arg("--release");
+    }
+    run(cmd
+        .arg("--")
+        .args(args)
+        .env_remove("CARGO_MAKEFLAGS")
+        .env_remove("MAKEFLAGS")
+        .env_remove("MFLAGS"))
+}
+
+#[test]
+fn cd_drivers_agree_with_rust() {
+    let o = out("cd_drivers");
+    let c = o.join("cd_c");
+    let c_plain = o.join("cd_c_plain");
+    let cpp = o.join("cd_cpp");
+    let f = o.join("cd_f");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("examples/c/cd.c"),
+        &c,
+    );
+    build(
+        &cc(),
+        C_FLAGS,
+        &["-O2"],
+        &root().join("examples/c/cd.c"),
+        &c_plain,
+    );
+    build(
+        &cxx(),
+        CXX_FLAGS,
+        SANITIZE,
+        &root().join("examples/cpp/cd.cpp"),
+        &cpp,
+    );
+    build_fortran(&root().join("examples/fortran/cd.f90"), &f);
+    for s in CD_SCENES {
+        // Computed now, by this build of the kernel: the CD solver may change, the agreement
+        // may not.
+        let want = granbed_tests::cd_report(s);
+        assert!(want.contains(&format!("released={}\n", s.disks)), "{want}");
+        let a = s.args();
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        assert_eq!(
+            run_sanitized(&c, &a),
+            want,
+            "C CD driver (ASan/UBSan), {s:?}"
+        );
+        assert_eq!(
+            run(Command::new(&c_plain).args(&a)),
+            want,
+            "C CD driver (-O2), {s:?}"
+        );
+        assert_eq!(
+            run_sanitized(&cpp, &a),
+            want,
+            "C++ CD driver (ASan/UBSan), {s:?}"
+        );
+        assert_eq!(
+            run(Command::new(&f).args(&a)),
+            want,
+            "Fortran CD driver, {s:?}"
+        );
+    }
+    // No arguments: the golden scene.
+    let golden = granbed_tests::cd_report(&CdScene::GOLDEN);
+    assert_eq!(run(&mut Command::new(&c_plain)), golden);
+    assert_eq!(run(&mut Command::new(&f)), golden);
+    // The Rust API in a debug and a release build of the kernel: the same bits.
+    let a = CdScene::GOLDEN.args();
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    assert_eq!(
+        rust_cd_example(true, &a),
+        golden,
+        "Rust example cd, release build"
+    );
+    assert_eq!(
+        rust_cd_example(false, &a),
+        golden,
+        "Rust example cd, debug build"
+    );
+}
+
+#[test]
+fn cd_bad_input_under_sanitizers() {
+    let o = out("cd_bad_input");
+    let exe = o.join("cd_bad_input");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("tests/c_abi/cd_bad_input.c"),
+        &exe,
+    );
+    let text = run_sanitized(&exe, &[]);
+    let last = text.lines().last().unwrap_or_default();
+    let n: usize = last
+        .strip_prefix("cd_bad_input: ")
+        .and_then(|l| l.strip_suffix(" cases passed"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("unexpected end of output: {last}"));
+    assert_eq!(n, text.lines().filter(|l| l.starts_with("ok ")).count());
+    assert!(n >= 200, "only {n} cases ran");
+    // Every status a CD call can return for bad input is produced at least once.
+    for name in [
+        "GB_STATUS_OK",
+        "GB_STATUS_NULL_ARGUMENT",
+        "GB_STATUS_BUFFER_TOO_SMALL",
+        "GB_STATUS_MISALIGNED",
+        "GB_STATUS_NOT_INITIALIZED",
+        "GB_STATUS_UNINITIALIZED_DEF",
+        "GB_STATUS_INVALID_ENUM",
+        "GB_STATUS_WRONG_KIND",
+        "GB_STATUS_CONTACT_CAPACITY_EXCEEDED",
+        "GB_STATUS_NON_FINITE",
+        "GB_STATUS_THETA_OUT_OF_RANGE",
+        "GB_STATUS_INVALID_ARGUMENT",
+        "GB_STATUS_CAPACITY_EXCEEDED",
+    ] {
+        assert!(
+            text.contains(&format!("-> {name}\n")),
+            "no CD bad-input case returns {name}"
+        );
+    }
+    // Every gb_cd_* function of the header is called with bad input at least once.
+    for p in header_protos(&header()) {
+        if p.name.starts_with("gb_cd_")
+            && !matches!(p.name.as_str(), "gb_cd_def_default" | "gb_cd_align")
+        {
+            assert!(
+                text.lines()
+                    .any(|l| l.starts_with(&format!("ok {}(", p.name))
+                        && !l.ends_with("-> GB_STATUS_OK")),
+                "{} is never refused in cd_bad_input.c",
+                p.name
+            );
+        }
+    }
+}
+
+#[test]
+fn cd_relax_matches_rust() {
+    let o = out("cd_relax");
+    let exe = o.join("cd_relax");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("tests/c_abi/cd_relax.c"),
+        &exe,
+    );
+    for (s, disks) in [(CdScene::GOLDEN, 30), (CD_SCENES[1], 15)] {
+        let want = granbed_tests::cd_relax_report(&s, disks);
+        let a = s.args();
+        let a = [
+            a[0].as_str(),
+            a[1].as_str(),
+            a[2].as_str(),
+            &disks.to_string(),
+        ];
+        let got = run_sanitized(&exe, &a);
+        assert_eq!(got, want, "cd_relax.c {a:?}");
+        // The relaxation moved something: not an all-zero array.
+        let n = s.def().base_count() + disks;
+        assert_eq!(got.lines().count(), n + 2);
+        assert!(
+            got.lines()
+                .skip(1)
+                .take(n)
+                .any(|l| !l.ends_with(" 0000000000000000")),
+            "no disk moved: {got}"
+        );
+    }
 }
