@@ -44,6 +44,10 @@ pub mod status;
 
 #[cfg(test)]
 mod tests;
+#[cfg(all(test, feature = "cd"))]
+mod tests_cd;
+#[cfg(all(test, not(feature = "cd")))]
+mod tests_no_cd;
 
 /// The panic strategy of the `no_std` archive: end the program, never unwind into C.
 ///
