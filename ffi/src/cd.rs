@@ -307,6 +307,7 @@ pub struct GbCdInfo {
 }
 
 /// Cookie of a `GbCdDef` filled by `gb_cd_def_default()` ("GBCD").
+#[cfg(feature = "cd")]
 pub(crate) const CD_DEF_COOKIE: u32 = 0x4443_4247;
 
 /// The status of `f` in a build with the `cd` feature, `GB_STATUS_UNSUPPORTED` without (the

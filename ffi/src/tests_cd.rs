@@ -343,10 +343,8 @@ fn a_contact_capacity_refusal_is_reported_and_changes_nothing() {
     let h = cd_hash(b);
     let mut st = GbStepStats::default();
     // Safety: `b` is live.
-    assert_eq!(
-        unsafe { gb_cd_step(b, &mut st) },
-        GbStatus::ContactCapacityExceeded
-    );
+    let s = unsafe { gb_cd_step(b, &mut st) };
+    assert_eq!(s, GbStatus::ContactCapacityExceeded);
     assert_eq!(cd_hash(b), h);
     let mut i = GbCdInfo::default();
     // Safety: as above.
@@ -364,10 +362,8 @@ fn a_ca_bed_is_refused_by_the_cd_functions() {
     let mut m = Mem::new(bytes);
     let mut b = null_mut();
     // Safety: `m` holds `bytes` bytes; live locals.
-    assert_eq!(
-        unsafe { gb_bed_init(m.ptr(), bytes, &d, cap, &mut b) },
-        GbStatus::Ok
-    );
+    let s = unsafe { gb_bed_init(m.ptr(), bytes, &d, cap, &mut b) };
+    assert_eq!(s, GbStatus::Ok);
     let mut h = 0;
     // Safety: `b` is a live CA bed: the CD functions must refuse it without touching it.
     unsafe {
