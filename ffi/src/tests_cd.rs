@@ -240,12 +240,13 @@ fn cd_size_is_exact_and_a_short_buffer_is_refused_untouched() {
     assert!(cd_size(&d, &c, cap, ccap + 1) > bytes);
     let mut m = Mem::new(bytes);
     let before = m.0.clone();
-    let mut b = 0x10 as *mut GbCdBed;
+    let sentinel = core::ptr::NonNull::<GbCdBed>::dangling().as_ptr();
+    let mut b = sentinel;
     // Safety: `m` holds more than `bytes - 1` bytes; `b` is a live local.
     let s = unsafe { gb_cd_init(m.ptr(), bytes - 1, &d, &c, cap, ccap, 0, &mut b) };
     assert_eq!(s, GbStatus::BufferTooSmall);
     assert_eq!(m.0, before);
-    assert_eq!(b, 0x10 as *mut GbCdBed);
+    assert_eq!(b, sentinel);
     // Exactly `bytes`: the last word past them is never written.
     // Safety: as above, with `bytes` bytes.
     let s = unsafe { gb_cd_init(m.ptr(), bytes, &d, &c, cap, ccap, 0, &mut b) };
