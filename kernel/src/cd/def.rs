@@ -79,8 +79,15 @@ pub struct SolverDef {
     /// converged (default 1000; 0 = off). Each iteration costs about two sweeps; the solve
     /// stops early at a 1e-4 reduction. See `docs/cd.md`.
     pub krylov: u32,
-    /// Sweeps between Krylov corrections (default 10, >= 1).
+    /// Sweeps before the first Krylov correction of a step (default 10, >= 1).
     pub krylov_every: u32,
+    /// Growth of the interval between Krylov corrections: after each correction the interval
+    /// is multiplied by this factor (default 2, >= 1; 1 = every `krylov_every` sweeps), so the
+    /// corrections come at sweeps 10, 30, 70, 150, ... A step whose residual plateaus because
+    /// its sub-problem has no exact solution (see `docs/cd.md`, §10) then stops paying up to
+    /// 1000 conjugate-gradient iterations every 10 sweeps, while the welded trees that need
+    /// the correction get it early.
+    pub krylov_growth: u32,
 }
 
 impl Default for SolverDef {
@@ -96,6 +103,7 @@ impl Default for SolverDef {
             cold_max_sweeps: 100_000,
             krylov: 1000,
             krylov_every: 10,
+            krylov_growth: 2,
         }
     }
 }
@@ -238,7 +246,8 @@ impl CdDef {
             s.max_sweeps >= 1
                 && s.cold_max_sweeps >= 1
                 && s.check_interval >= 1
-                && s.krylov_every >= 1,
+                && s.krylov_every >= 1
+                && s.krylov_growth >= 1,
         )?;
         check(s.relaxation > 0.0 && s.relaxation < 2.0)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;

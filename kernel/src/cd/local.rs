@@ -379,6 +379,13 @@ fn clamp(x: f64, bound: f64) -> f64 {
 /// by a velocity scale such as `|q_free|` to make it relative.
 #[inline]
 pub fn residual(b: &Block, law: &Law, q: [f64; 3], p: [f64; 3]) -> f64 {
+    libm::sqrt(residual2(b, law, q, p))
+}
+
+/// The square of [`residual`] (no square root: the solver's check sweep sums squares and
+/// compares squares, and a software square root per contact cost 15 % of a deposition).
+#[inline]
+pub fn residual2(b: &Block, law: &Law, q: [f64; 3], p: [f64; 3]) -> f64 {
     let wp = b.apply(p);
     let u = [wp[0] + q[0], wp[1] + q[1], wp[2] + q[2]];
     let [pn, pt, m] = p;
@@ -403,7 +410,7 @@ pub fn residual(b: &Block, law: &Law, q: [f64; 3], p: [f64; 3]) -> f64 {
     };
     let xr = b.wrr * m;
     let er = xr - clamp(xr - u[2], bound(b.wrr, law.k_roll));
-    libm::sqrt(en * en + et * et + er * er)
+    en * en + et * et + er * er
 }
 
 #[cfg(test)]

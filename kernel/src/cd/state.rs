@@ -299,8 +299,9 @@ pub struct StepStats {
     /// Disks whose end-of-step speed exceeded v_max + g Δt and was scaled down to it (only
     /// after an unconverged solve; see `docs/cd.md`).
     pub clamped: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// Conjugate-gradient iterations of the Krylov corrections in this step (each costs about
+    /// two sweeps; `SolverDef::krylov`).
+    pub krylov_iterations: u32,
 }
 
 /// Everything a CD bed is besides its arrays.

@@ -19,12 +19,13 @@
 //!    `check_interval` sweeps the natural-map residual of each contact is evaluated at the
 //!    iterate the contact sees before its update; the step stops when E <= tol and
 //!    max_a e_a <= max_factor tol g h, on a stall (then with the best checked iterate), or at the
-//!    sweep cap. Every `krylov_every` sweeps a conjugate-gradient correction on the sticking set
-//!    (`krylov`) removes the slow, smooth error that Gauss–Seidel leaves in welded networks.
+//!    sweep cap. After `krylov_every` sweeps, and then at intervals growing by `krylov_growth`,
+//!    a conjugate-gradient correction on the sticking set (`krylov`) removes the slow, smooth
+//!    error that Gauss–Seidel leaves in welded networks.
 //! 5. **Positions**: X_{k+1} = X_pred + θ h V_{k+1} (and the same for the rotation angle and the
 //!    displacement accumulators), x wrapped into [0, width), grid rebuilt, contacts stored.
 
-use super::local::{Block, Case, Law, residual, solve_prepared};
+use super::local::{Block, Case, Law, residual2, solve_prepared};
 use super::state::{CdContact, CdMut, FLOOR, Slot, StepStats, WALL_LEFT, WALL_RIGHT};
 use crate::def::{Bottom, Lateral};
 use crate::error::Error;
@@ -69,8 +70,10 @@ enum Solved {
 /// Sums a check sweep accumulates.
 #[derive(Clone, Copy, Default)]
 struct Check {
+    /// Sum of the squared per-contact residuals.
     e2: f64,
-    e_max: f64,
+    /// Largest squared per-contact residual.
+    e_max2: f64,
     dp2: f64,
 }
 
@@ -155,8 +158,11 @@ impl<'a> CdMut<'a> {
         self.predict();
         let free2 = self.free_scale(n);
         let cold = self.warm_start(n) == 0;
-        let (sweeps, outcome, res, res_max) = self.solve(n, free2, cold);
-        Ok(self.finish(n, sweeps, outcome, res, res_max))
+        let (sweeps, outcome, res, res_max, kry) = self.solve(n, free2, cold);
+        let mut stats = self.finish(n, sweeps, outcome, res, res_max);
+        stats.krylov_iterations = kry;
+        self.st.last = stats;
+        Ok(stats)
     }
 
     /// Builds the contact list in the slots; `Err(needed)` if it does not fit.
@@ -448,10 +454,10 @@ impl<'a> CdMut<'a> {
             let wp = blk.apply(s.p);
             let q = [u[0] - wp[0] + s.qgap, u[1] - wp[1], u[2] - wp[2]];
             if CHECK {
-                let e = residual(&blk, &s.law, q, s.p);
-                acc.e2 += e * e;
-                if e > acc.e_max {
-                    acc.e_max = e;
+                let e2 = residual2(&blk, &s.law, q, s.p);
+                acc.e2 += e2;
+                if e2 > acc.e_max2 {
+                    acc.e_max2 = e2;
                 }
             }
             let (mut p, case) = solve_prepared(&s.prep, &s.law, q);
@@ -483,10 +489,10 @@ impl<'a> CdMut<'a> {
     /// why closing and overlapping contacts are left to the sweeps. Matrix-free: W d = H M⁻¹ Hᵀ d through the bodies' scratch.
     /// Impulses and velocities are updated as it goes, then projected on P_n >= 0,
     /// |M| <= k P_n; the Gauss–Seidel sweeps that follow repair the active set and the gap terms.
-    /// Returns the reduction of the preconditioned residual norm (1 when it gave up).
+    /// Returns the iterations it ran.
     // The negated comparisons are deliberate: they are true for NaN.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    fn krylov(slots: &mut [Slot], bodies: &mut [super::state::Body], iters: u32) -> f64 {
+    fn krylov(slots: &mut [Slot], bodies: &mut [super::state::Body], iters: u32) -> u32 {
         #[inline(always)]
         fn masked(v: [f64; 3], m: u32) -> [f64; 3] {
             [
@@ -544,11 +550,13 @@ impl<'a> CdMut<'a> {
             rz += dot(r, z);
         }
         if !(rz > 0.0 && rz.is_finite()) {
-            return 0.0;
+            return 0;
         }
         let rz0 = rz;
         let mut ok = true;
+        let mut done = 0u32;
         for _ in 0..iters {
+            done += 1;
             for b in bodies.iter_mut() {
                 b.work = [0.0; 3];
             }
@@ -628,7 +636,7 @@ impl<'a> CdMut<'a> {
                     }
                 }
             }
-            return 1.0;
+            return done;
         }
         // Back onto the admissible set; the sweeps that follow repair the active set.
         for s in slots.iter_mut() {
@@ -651,7 +659,7 @@ impl<'a> CdMut<'a> {
                 s.p = p;
             }
         }
-        libm::sqrt(rz / rz0)
+        done
     }
 
     /// `apply` into the bodies' scratch vectors.
@@ -693,10 +701,10 @@ impl<'a> CdMut<'a> {
     }
 
     /// Sweeps until the tolerance, a stall or `max_sweeps`; returns (sweeps, outcome, E,
-    /// e_max / g h).
-    fn solve(&mut self, n: usize, free2: f64, cold: bool) -> (u32, Solved, f64, f64) {
+    /// e_max / g h, Krylov iterations).
+    fn solve(&mut self, n: usize, free2: f64, cold: bool) -> (u32, Solved, f64, f64, u32) {
         if n == 0 {
-            return (0, Solved::Converged, 0.0, 0.0);
+            return (0, Solved::Converged, 0.0, 0.0, 0);
         }
         let mut sd = self.st.def.solver;
         if cold {
@@ -723,6 +731,11 @@ impl<'a> CdMut<'a> {
         // Best iterate (after 10 sweeps): an unconverged step ends with the impulses of the check
         // sweep with the lowest criterion, not with whatever a cycling iteration last produced.
         let mut kept = (f64::INFINITY, 0.0, 0.0);
+        // Krylov corrections at sweeps e, e + g e, e + g e + g² e, ... (e = krylov_every,
+        // g = krylov_growth).
+        let mut interval = sd.krylov_every;
+        let mut next_krylov = interval;
+        let mut kry = 0u32;
         loop {
             let check =
                 (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
@@ -754,9 +767,9 @@ impl<'a> CdMut<'a> {
                 } else {
                     libm::sqrt(acc.e2 / scale2.max(f64::MIN_POSITIVE))
                 };
-                res_max = acc.e_max / gh;
+                res_max = libm::sqrt(acc.e_max2) / gh;
                 if res <= sd.tolerance && res_max <= sd.max_factor * sd.tolerance {
-                    return (sweeps, Solved::Converged, res, res_max);
+                    return (sweeps, Solved::Converged, res, res_max, kry);
                 }
                 let c = (res / sd.tolerance).max(res_max / (sd.max_factor * sd.tolerance));
                 if sweeps >= 10 && c < kept.0 {
@@ -770,15 +783,17 @@ impl<'a> CdMut<'a> {
                     best_at = sweeps;
                 } else if sd.stall_sweeps > 0 && sweeps - best_at >= sd.stall_sweeps {
                     let (r, rm) = Self::keep_best(slots, bodies, kept, res, res_max);
-                    return (sweeps, Solved::Stalled, r, rm);
+                    return (sweeps, Solved::Stalled, r, rm, kry);
                 }
             }
             if sweeps >= sd.max_sweeps {
                 let (r, rm) = Self::keep_best(slots, bodies, kept, res, res_max);
-                return (sweeps, Solved::MaxSweeps, r, rm);
+                return (sweeps, Solved::MaxSweeps, r, rm, kry);
             }
-            if sd.krylov > 0 && sweeps.is_multiple_of(sd.krylov_every) {
-                Self::krylov(slots, bodies, sd.krylov);
+            if sd.krylov > 0 && sweeps == next_krylov {
+                interval = interval.saturating_mul(sd.krylov_growth);
+                next_krylov = sweeps.saturating_add(interval);
+                kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov));
             }
         }
     }
@@ -933,7 +948,7 @@ impl<'a> CdMut<'a> {
             converged: converged as u32,
             stalled: (outcome == Solved::Stalled) as u32,
             clamped,
-            reserved: 0,
+            krylov_iterations: 0,
         };
         let k = &mut self.st.counters;
         k.steps += 1;
