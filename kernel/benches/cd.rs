@@ -7,7 +7,11 @@
 //! Environment:
 //! - `GRANBED_BENCH_DEPOSIT_N` (default 1000): disks per CD deposition (width 32);
 //! - `GRANBED_BENCH_DEPOSIT_ANGLES` (default "30,50,90");
-//! - `GRANBED_BENCH_STEP_SIZES` (default "200,1000"; add 5000 for the large bed);
+//! - `GRANBED_BENCH_STEP_SIZES` (default "200,1000,5000"): resting beds for `step`;
+//! - `GRANBED_BENCH_STEP_TOLS` (default "1e-2,1e-3,...,1e-8"): tolerances for `step`;
+//! - `GRANBED_BENCH_TOL`: the tolerance of `deposit` (default 1e-4, the issue's);
+//! - `GRANBED_BENCH_STALL`, `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`,
+//!   `GRANBED_BENCH_KRYLOV_GROWTH`, `GRANBED_BENCH_CHECK`: override those `SolverDef` fields;
 //! - `GRANBED_BENCH_REPS` (default 3).
 use granbed::cd::local::{Block, Law, Prepared, solve_prepared};
 use granbed::cd::{Body, CdContact, Slot};
@@ -161,10 +165,10 @@ fn bench_local() {
 }
 
 fn bench_step(reps: usize) {
-    // A CA bed (theta_c = 30°, width 32) relaxed by CD, then resting under gravity: the
-    // cost of one step at each tolerance, each from the same relaxed bed (median and minimum
-    // over 50 steps, after 20 warm-up steps at that tolerance).
-    for n in env_list("GRANBED_BENCH_STEP_SIZES", "200,1000") {
+    // A CA bed (theta_c = 30°, width 32) relaxed by CD (default solver), then resting under
+    // gravity: the cost of one step at each tolerance, each from the same relaxed bed (median
+    // and minimum over 50 steps, after 20 warm-up steps at that tolerance).
+    for n in env_list("GRANBED_BENCH_STEP_SIZES", "200,1000,5000") {
         let n = n as usize;
         let def = BedDef {
             width: 32.0,
@@ -186,42 +190,136 @@ fn bench_step(reps: usize) {
             r.settled
         );
         let relaxed = h;
-        for tol in [1e-2, 1e-4, 1e-6, 1e-8] {
+        for tol in env_list(
+            "GRANBED_BENCH_STEP_TOLS",
+            "1e-2,1e-3,1e-4,1e-5,1e-6,1e-7,1e-8",
+        ) {
             // Every tolerance starts from the same relaxed bed.
             let mut h = relaxed.clone();
-            h.cst
-                .set_solver(SolverDef {
-                    tolerance: tol,
-                    ..SolverDef::default()
-                })
-                .unwrap();
+            h.cst.set_solver(solver_from_env(tol)).unwrap();
             let mut c = h.cd();
             for _ in 0..20 {
                 c.step().unwrap();
             }
             let mut times = Vec::new();
-            let (mut sweeps, mut contacts, mut res) = (0u64, 0u64, 0.0f64);
-            for _ in 0..50 * reps.max(1) / 3 {
+            let (mut sweeps, mut kry, mut contacts, mut res) = (0u64, 0u64, 0u64, 0.0f64);
+            let mut unconverged = 0;
+            for _ in 0..(50 * reps.max(1)).div_ceil(3) {
                 let t = Instant::now();
                 let s = c.step().unwrap();
                 times.push(t.elapsed().as_secs_f64() * 1e6);
                 sweeps += s.sweeps as u64;
+                kry += s.krylov_iterations as u64;
                 contacts = s.contacts as u64;
                 res = res.max(s.residual);
+                unconverged += (s.converged == 0) as u32;
             }
             let k = times.len();
             times.sort_by(|a, b| a.partial_cmp(b).unwrap());
             println!(
-                "  tol {tol:e}: step median {:.1} us (min {:.1}), {:.2} sweeps/step, {contacts} contacts, residual max {res:.1e}",
+                "  tol {tol:e}: step median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns per contact per step (min), unconverged {unconverged} of {k}, residual max {res:.1e}",
                 times[k / 2],
                 times[0],
-                sweeps as f64 / k as f64
+                sweeps as f64 / k as f64,
+                kry as f64 / k as f64,
+                times[0] * 1e3 / contacts.max(1) as f64,
             );
         }
     }
 }
 
+/// Solver options at tolerance `tol`, overridden for experiments by `GRANBED_BENCH_STALL`,
+/// `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`, `GRANBED_BENCH_KRYLOV_GROWTH` and
+/// `GRANBED_BENCH_CHECK` (the `SolverDef` fields of the same meaning).
+fn solver_from_env(tol: f64) -> SolverDef {
+    let ev = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
+    let mut sd = SolverDef {
+        tolerance: tol,
+        ..SolverDef::default()
+    };
+    if let Some(v) = ev("GRANBED_BENCH_STALL") {
+        sd.stall_sweeps = v as u32;
+    }
+    if let Some(v) = ev("GRANBED_BENCH_KRYLOV") {
+        sd.krylov = v as u32;
+    }
+    if let Some(v) = ev("GRANBED_BENCH_KRYLOV_EVERY") {
+        sd.krylov_every = v as u32;
+    }
+    if let Some(v) = ev("GRANBED_BENCH_KRYLOV_GROWTH") {
+        sd.krylov_growth = v as u32;
+    }
+    if let Some(v) = ev("GRANBED_BENCH_CHECK") {
+        sd.check_interval = v as u32;
+    }
+    sd
+}
+
+/// One CD deposition of `n` disks, step by step exactly as `CdMut::deposit` does it (release,
+/// step until settled or the per-disk cap), so that the contact visits can be counted.
+struct DepositRun {
+    secs: f64,
+    steps: u64,
+    sweeps: u64,
+    /// Sum over steps of sweeps × contacts: local block solves in the sweeps.
+    visits: u64,
+    /// Conjugate-gradient iterations of the Krylov corrections.
+    krylov: u64,
+    unconverged: u64,
+    stalled: u64,
+    caps: u64,
+    penetration_max: f64,
+    contacts_max: u64,
+    rho: f64,
+}
+
+fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
+    let mut h = Heap::new(def, cd, n, 0);
+    let mut c = h.cd();
+    let mut r = DepositRun {
+        secs: 0.0,
+        steps: 0,
+        sweeps: 0,
+        visits: 0,
+        krylov: 0,
+        unconverged: 0,
+        stalled: 0,
+        caps: 0,
+        penetration_max: 0.0,
+        contacts_max: 0,
+        rho: 0.0,
+    };
+    let t = Instant::now();
+    for _ in 0..n {
+        c.release().unwrap();
+        let mut settled = false;
+        for _ in 0..cd.settle.max_steps {
+            let s = c.step().unwrap();
+            r.steps += 1;
+            r.sweeps += s.sweeps as u64;
+            r.visits += s.sweeps as u64 * s.contacts as u64;
+            r.krylov += s.krylov_iterations as u64;
+            r.unconverged += (s.converged == 0) as u64;
+            r.stalled += s.stalled as u64;
+            r.penetration_max = r.penetration_max.max(s.penetration_max);
+            r.contacts_max = r.contacts_max.max(s.contacts as u64);
+            if c.state().quiet_steps() >= cd.settle.steps {
+                settled = true;
+                break;
+            }
+        }
+        r.caps += !settled as u64;
+    }
+    r.secs = t.elapsed().as_secs_f64();
+    r.rho = granbed::metrics::measure(&c.bed(), &granbed::MetricsDef::default())
+        .map(|m| m.rho)
+        .unwrap_or(f64::NAN);
+    r
+}
+
 fn bench_deposit(reps: usize) {
+    // The unit of work: one CD deposition of n disks (width 32, seed 1) at each
+    // critical angle, tolerance 1e-4 unless GRANBED_BENCH_TOL says otherwise.
     let n = std::env::var("GRANBED_BENCH_DEPOSIT_N")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -233,29 +331,36 @@ fn bench_deposit(reps: usize) {
             seed: 1,
             ..BedDef::default()
         };
-        let cd = CdDef::default();
-        let mut best = f64::INFINITY;
-        let mut line = String::new();
-        for _ in 0..reps.max(1) {
-            let mut h = Heap::new(&def, &cd, n, 0);
-            let t = Instant::now();
-            let s = h.cd().deposit(n).unwrap();
-            let dt = t.elapsed().as_secs_f64();
-            if dt < best {
-                best = dt;
-                line = format!(
-                    "{} steps ({:.1}/disk), {:.1} sweeps/step, unconverged {}, settle caps {}, penetration max {:.1e} d, contacts max {}",
-                    s.steps,
-                    s.steps as f64 / n as f64,
-                    s.sweeps_mean,
-                    s.unconverged_steps,
-                    s.settle_cap_hits,
-                    s.penetration_max,
-                    s.contacts_max
-                );
-            }
-        }
-        println!("deposit {n} disks, theta_c {theta}: best {best:.2} s; {line}");
+        let cd = CdDef {
+            solver: solver_from_env(
+                std::env::var("GRANBED_BENCH_TOL")
+                    .ok()
+                    .and_then(|s| s.parse().ok())
+                    .unwrap_or(1e-4),
+            ),
+            ..CdDef::default()
+        };
+        let mut runs: Vec<DepositRun> = (0..reps.max(1))
+            .map(|_| deposit_run(&def, &cd, n))
+            .collect();
+        runs.sort_by(|a, b| a.secs.partial_cmp(&b.secs).unwrap());
+        let (best, med) = (&runs[0], runs[runs.len() / 2].secs);
+        println!(
+            "deposit {n} disks, theta_c {theta}, tol {:e}: min {:.2} s (median {med:.2} s); {} steps ({:.1}/disk), {:.1} sweeps/step, {:.1} Krylov iterations/step, {:.1} ns per contact visit, unconverged {} (stalled {}), settle caps {}, penetration max {:.1e} d, contacts max {}, rho {:.4}",
+            cd.solver.tolerance,
+            best.secs,
+            best.steps,
+            best.steps as f64 / n as f64,
+            best.sweeps as f64 / best.steps.max(1) as f64,
+            best.krylov as f64 / best.steps.max(1) as f64,
+            best.secs * 1e9 / best.visits.max(1) as f64,
+            best.unconverged,
+            best.stalled,
+            best.caps,
+            best.penetration_max,
+            best.contacts_max,
+            best.rho,
+        );
     }
 }
 
