@@ -164,6 +164,16 @@ fn bench_local() {
     );
 }
 
+/// CPU time of this thread in ns (Linux `/proc/thread-self/schedstat`, first field), or NaN:
+/// on a machine shared with other jobs the wall time of a step is inflated by waiting for a
+/// core; the on-CPU time is not.
+fn cpu_ns() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse().ok()))
+        .unwrap_or(f64::NAN)
+}
+
 fn bench_step(reps: usize) {
     // A CA bed (theta_c = 30°, width 32) relaxed by CD (default solver), then resting under
     // gravity: the cost of one step at each tolerance, each from the same relaxed bed (median
@@ -204,6 +214,7 @@ fn bench_step(reps: usize) {
             let mut times = Vec::new();
             let (mut sweeps, mut kry, mut contacts, mut res) = (0u64, 0u64, 0u64, 0.0f64);
             let mut unconverged = 0;
+            let cpu0 = cpu_ns();
             for _ in 0..(50 * reps.max(1)).div_ceil(3) {
                 let t = Instant::now();
                 let s = c.step().unwrap();
@@ -215,9 +226,10 @@ fn bench_step(reps: usize) {
                 unconverged += (s.converged == 0) as u32;
             }
             let k = times.len();
+            let cpu_us = (cpu_ns() - cpu0) * 1e-3 / k as f64;
             times.sort_by(|a, b| a.partial_cmp(b).unwrap());
             println!(
-                "  tol {tol:e}: step median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns per contact per step (min), unconverged {unconverged} of {k}, residual max {res:.1e}",
+                "  tol {tol:e}: step CPU {cpu_us:.1} us (mean), wall median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns per contact per step (min), unconverged {unconverged} of {k}, residual max {res:.1e}",
                 times[k / 2],
                 times[0],
                 sweeps as f64 / k as f64,
