@@ -175,6 +175,7 @@ module granbed
         integer(c_int32_t) :: settle_steps
         integer(c_int32_t) :: settle_max_steps
         integer(c_int32_t) :: relax_max_steps
+        integer(c_int32_t) :: krylov_growth
         integer(c_int32_t) :: cookie
     end type GbCdDef
 

@@ -657,6 +657,11 @@ typedef struct GbCdDef {
      */
     uint32_t relax_max_steps;
     /**
+     * Solver: growth factor of the interval between Krylov corrections (default 2; >= 1;
+     * 1 = every `krylov_every` sweeps).
+     */
+    uint32_t krylov_growth;
+    /**
      * Set by `gb_cd_def_default()`; leave it alone. Any other value gives
      * `GB_STATUS_UNINITIALIZED_DEF`.
      */

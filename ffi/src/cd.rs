@@ -114,6 +114,9 @@ pub struct GbCdDef {
     pub settle_max_steps: u32,
     /// Settling: step cap of a relaxation (default 20000; >= 1).
     pub relax_max_steps: u32,
+    /// Solver: growth factor of the interval between Krylov corrections (default 2; >= 1;
+    /// 1 = every `krylov_every` sweeps).
+    pub krylov_growth: u32,
     /// Set by `gb_cd_def_default()`; leave it alone. Any other value gives
     /// `GB_STATUS_UNINITIALIZED_DEF`.
     pub cookie: u32,
@@ -552,6 +555,7 @@ mod imp {
                 settle_steps: t.steps,
                 settle_max_steps: t.max_steps,
                 relax_max_steps: t.relax_max_steps,
+                krylov_growth: s.krylov_growth,
                 cookie: CD_DEF_COOKIE,
             }
         }
@@ -597,6 +601,7 @@ mod imp {
                     cold_max_sweeps: self.cold_max_sweeps,
                     krylov: self.krylov,
                     krylov_every: self.krylov_every,
+                    krylov_growth: self.krylov_growth,
                 },
                 settle: SettleDef {
                     speed: self.settle_speed,
@@ -1139,6 +1144,7 @@ pub extern "C" fn gb_cd_def_default() -> GbCdDef {
             settle_steps: 0,
             settle_max_steps: 0,
             relax_max_steps: 0,
+            krylov_growth: 0,
             cookie: 0,
         }
     }

@@ -265,8 +265,8 @@ int main(void)
     EXPECT_SAME(gb_cd_set_def(bed, &bad), GB_STATUS_NON_FINITE);
     {
         /* Out of range, one field at a time: GB_STATUS_INVALID_ARGUMENT. */
-        GbCdDef r[12];
-        for (k = 0; k < 12; k++) r[k] = cdef;
+        GbCdDef r[13];
+        for (k = 0; k < 13; k++) r[k] = cdef;
         r[0].dt = -0.003;
         r[1].theta = 0.4;
         r[2].theta = 1.01;
@@ -279,7 +279,8 @@ int main(void)
         r[9].settle_speed = 1.5;
         r[10].dt = 0.05; /* a disk would cross more than two diameters per step */
         r[11].krylov_every = 0;
-        for (k = 0; k < 12; k++) {
+        r[12].krylov_growth = 0;
+        for (k = 0; k < 13; k++) {
             EXPECT_SAME(gb_cd_size(&def, &r[k], cap, ccap, &sz), GB_STATUS_INVALID_ARGUMENT);
             EXPECT_SAME(gb_cd_set_def(bed, &r[k]), GB_STATUS_INVALID_ARGUMENT);
         }

@@ -70,7 +70,7 @@
     OFFSET(GbMetrics, counters, 256)            \
     OFFSET(GbMetrics, band_valid, 320)          \
     OFFSET(GbMetrics, reserved, 324)            \
-    SIZE(GbCdDef, 160)                          \
+    SIZE(GbCdDef, 168)                          \
     OFFSET(GbCdDef, diameter_m, 0)              \
     OFFSET(GbCdDef, gravity, 8)                 \
     OFFSET(GbCdDef, dt, 16)                     \
@@ -96,7 +96,8 @@
     OFFSET(GbCdDef, settle_steps, 144)          \
     OFFSET(GbCdDef, settle_max_steps, 148)      \
     OFFSET(GbCdDef, relax_max_steps, 152)       \
-    OFFSET(GbCdDef, cookie, 156)                \
+    OFFSET(GbCdDef, krylov_growth, 156)         \
+    OFFSET(GbCdDef, cookie, 160)                \
     SIZE(GbStepStats, 72)                       \
     OFFSET(GbStepStats, residual, 0)            \
     OFFSET(GbStepStats, residual_max, 8)        \
