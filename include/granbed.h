@@ -74,7 +74,8 @@ enum GbStatus
      */
     GB_STATUS_INVALID_ENUM = 6,
     /**
-     * The call needs a feature this build of the library leaves out (reserved).
+     * The call or definition needs a feature this build of the library leaves out (also kernel
+     * `Error::Unsupported`, e.g. a finite sliding friction without the `sliding` feature).
      */
     GB_STATUS_UNSUPPORTED = 7,
     /**

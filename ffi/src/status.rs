@@ -32,7 +32,8 @@ pub enum GbStatus {
     UninitializedDef = 5,
     /// An enum-valued `uint32_t` field holds a value outside its enum.
     InvalidEnum = 6,
-    /// The call needs a feature this build of the library leaves out (reserved).
+    /// The call or definition needs a feature this build of the library leaves out (also kernel
+    /// `Error::Unsupported`, e.g. a finite sliding friction without the `sliding` feature).
     Unsupported = 7,
     /// A panic was caught at the boundary (reserved: this build aborts on panic instead).
     Panic = 8,
@@ -77,6 +78,7 @@ impl From<Error> for GbStatus {
             Error::BandEmpty => GbStatus::BandEmpty,
             Error::BadSnapshot => GbStatus::BadSnapshot,
             Error::Invariant(_) => GbStatus::Invariant,
+            Error::Unsupported => GbStatus::Unsupported,
         }
     }
 }

@@ -34,6 +34,9 @@ pub enum Error {
     /// A checked invariant does not hold (validation mode, or [`crate::validate::check_bed`]):
     /// a bug in granbed, never a user error.
     Invariant(Invariant),
+    /// The definition needs a Cargo feature this build leaves out (for example a finite
+    /// sliding friction `CdDef::mu_s` without the `sliding` feature).
+    Unsupported,
 }
 
 /// The invariant a validation check found broken.
@@ -71,6 +74,7 @@ impl Error {
             Error::BandEmpty => "bed too thin for the density band",
             Error::BadSnapshot => "snapshot truncated, corrupted, or of another version or layout",
             Error::Invariant(_) => "internal invariant violated (a granbed bug; please report it)",
+            Error::Unsupported => "not supported by this build",
         }
     }
 }
