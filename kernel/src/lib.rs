@@ -13,7 +13,8 @@
 //!   surface envelope of any bed.
 //!
 //! Cargo features (all default): `ca` (critical-angle deposition), `metrics`, `snapshot`, `cd`
-//! (contact dynamics; needs `metrics`);
+//! (contact dynamics; needs `metrics`), `sliding` (finite Coulomb sliding friction in CD; without
+//! it a finite `CdDef::mu_s` is refused with [`Error::Unsupported`]);
 //! `validate` (off) checks invariants after every deposition. A build without a feature carries
 //! none of its code.
 //!

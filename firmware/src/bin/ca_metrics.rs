@@ -5,12 +5,17 @@
 //! (`kernel/tests/firmware_qemu.rs` checks it on mps2-an386 (Cortex-M4F) and lm3s6965evb
 //! (Cortex-M3, 64 KB RAM)).
 //!
-//! Only integers are printed: core's float formatter alone costs about 16 KB of flash.
+//! Only integers are printed, by `out.rs` without `core::fmt`: core's float formatter alone costs
+//! about 16 KB of flash, its integer formatting several KB.
 #![no_std]
 #![no_main]
 
+#[path = "../out.rs"]
+mod out;
+
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::debug;
+use out::Line;
 use granbed::metrics::{self, MetricsDef};
 use granbed::{BedDef, BedMut, BedState, Disk, Layout};
 
@@ -37,25 +42,25 @@ fn run() -> Result<(), granbed::Error> {
     let def = BedDef { theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
     let layout = Layout::for_def(&def, CAPACITY)?;
     if layout.grid_words != GRID_WORDS {
-        hprintln!("grid words: need {}, have {}", layout.grid_words, GRID_WORDS);
+        let mut l = Line::new();
+        l.kv("grid words: need", layout.grid_words as i64).kv("have", GRID_WORDS as i64);
+        l.print();
         return Err(granbed::Error::StorageTooSmall);
     }
     let mut state = BedState::new(&def, &layout)?;
     let mut bed = BedMut::init(&mut state, disks, next, grid, &def, &layout)?;
     bed.deposit(DEPOSITED)?;
     let m = metrics::measure(&bed.as_ref(), &MetricsDef::default())?;
-    let ppm = |v: f64| (v * 1e6) as i64;
-    hprintln!("scene theta_c_deg={} seed={} deposited={} width=32", THETA_C_DEG, SEED, DEPOSITED);
-    hprintln!(
-        "metrics rho_ppm={} z_ppm={} a_ppm={} theta_f_udeg={} contacts={} bytes={}",
-        ppm(m.rho),
-        ppm(m.z),
-        ppm(m.anisotropy),
-        ppm(m.theta_f_deg),
-        m.contacts,
-        layout.total_bytes()
-    );
-    hprintln!("hash=0x{:016x}", bed.as_ref().state_hash());
+    let mut l = Line::new();
+    l.s("scene").kv("theta_c_deg", THETA_C_DEG as i64).kv("seed", SEED as i64);
+    l.kv("deposited", DEPOSITED as i64).kv("width", 32);
+    l.print();
+    l.s("metrics").ppm("rho_ppm", m.rho).ppm("z_ppm", m.z).ppm("a_ppm", m.anisotropy);
+    l.ppm("theta_f_udeg", m.theta_f_deg).kv("contacts", m.contacts as i64);
+    l.kv("bytes", layout.total_bytes() as i64);
+    l.print();
+    l.s("hash=").hex(bed.as_ref().state_hash());
+    l.print().ok_or(granbed::Error::InvalidArgument)?;
     Ok(())
 }
 

@@ -150,7 +150,9 @@ pub struct CdDef {
     /// only mass ratios matter, forces are reported in units of the mean disk weight).
     pub density: f64,
     /// Sliding friction coefficient mu_s = tan theta_s of disk–disk contacts (default
-    /// `f64::INFINITY`: no sliding, the paper's theta_s = 90°; >= 0).
+    /// `f64::INFINITY`: no sliding, the paper's theta_s = 90°; >= 0). A finite value needs the
+    /// `sliding` feature: without it [`CdDef::validate`] returns [`Error::Unsupported`]
+    /// (`GB_STATUS_UNSUPPORTED` through the C ABI).
     pub mu_s: f64,
     /// Rolling radius of the rolling bound (default [`RollingRadius::Candidate`], the paper's r_i).
     pub rolling_radius: RollingRadius,
@@ -208,6 +210,7 @@ impl CdDef {
     /// Checks every field, and that the alert distance stays below two of the largest
     /// diameters of `bed` (beyond that the step is so coarse that detection would be the cost
     /// of the run). `Ok` means a CD bed can be built from `bed` and this definition.
+    /// [`Error::Unsupported`]: a finite `mu_s` in a build without the `sliding` feature.
     pub fn validate(&self, bed: &BedDef) -> Result<(), Error> {
         bed.validate()?;
         let s = &self.solver;
@@ -233,6 +236,10 @@ impl CdDef {
         check(self.v_max > 0.0 && self.density > 0.0 && self.alert_margin >= 0.0)?;
         check(self.push_out >= 0.0)?;
         check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
+        // Coulomb sliding (finite mu_s) is compiled only with the `sliding` feature.
+        if cfg!(not(feature = "sliding")) && self.mu_s != f64::INFINITY {
+            return Err(Error::Unsupported);
+        }
         check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
         check(
             s.max_sweeps >= 1
@@ -318,7 +325,15 @@ mod tests {
         assert_eq!(bad(|d| d.theta = 1.01), Err(Error::InvalidArgument));
         assert_eq!(bad(|d| d.mu_s = f64::NAN), Err(Error::NonFinite));
         assert_eq!(bad(|d| d.mu_s = -1.0), Err(Error::InvalidArgument));
-        assert_eq!(bad(|d| d.mu_s = 0.3), Ok(()));
+        // A finite mu_s needs the `sliding` feature.
+        let finite_mu_s = if cfg!(feature = "sliding") {
+            Ok(())
+        } else {
+            Err(Error::Unsupported)
+        };
+        assert_eq!(bad(|d| d.mu_s = 0.3), finite_mu_s);
+        assert_eq!(bad(|d| d.mu_s = 0.0), finite_mu_s);
+        assert_eq!(bad(|d| d.mu_s = f64::INFINITY), Ok(()));
         assert_eq!(
             bad(|d| d.solver.tolerance = 0.0),
             Err(Error::InvalidArgument)

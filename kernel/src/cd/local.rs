@@ -315,7 +315,8 @@ pub fn solve(b: &Block, law: &Law, q: [f64; 3]) -> ([f64; 3], Case) {
 /// [`solve`] with the block's reciprocals precomputed by [`Block::prepare`].
 ///
 /// No division, no iteration. With `law.mu_s == f64::INFINITY` the sliding branch is never
-/// entered (not even evaluated).
+/// entered (not even evaluated). Without the `sliding` feature `law.mu_s` must be `+∞` or `0`
+/// (frictionless walls): the Coulomb bound of a finite positive mu_s is not compiled.
 #[inline]
 pub fn solve_prepared(p: &Prepared, law: &Law, q: [f64; 3]) -> ([f64; 3], Case) {
     let [qn, qt, qr] = q;
@@ -339,7 +340,13 @@ pub fn solve_prepared(p: &Prepared, law: &Law, q: [f64; 3]) -> ([f64; 3], Case) 
     }
     // Finite mu_s: the no-slip P_t above is s* of the module docs (step 3); Coulomb bound
     // |P_t| <= mu_s P_n (paper section II.B, note §6.3 by analogy with eq. (3)).
+    #[cfg(feature = "sliding")]
     let a = law.mu_s * pn;
+    // Without the `sliding` feature the only finite coefficient is the frictionless walls'
+    // mu_s = 0 (`CdDef::validate` refuses a finite mu_s), so the bound is 0 and the Coulomb
+    // product is not compiled; `0 * P_n` is `+0` for `P_n > 0`, so both builds give the same bits.
+    #[cfg(not(feature = "sliding"))]
+    let a = 0.0;
     if pt > a || pt < -a {
         return slide(p, pn, bm, a, pt, qr);
     }
@@ -399,7 +406,12 @@ pub fn residual(b: &Block, law: &Law, q: [f64; 3], p: [f64; 3]) -> f64 {
         if pn > 0.0 { u[1] } else { b.wtt * pt }
     } else {
         let xt = b.wtt * pt;
-        xt - clamp(xt - u[1], bound(b.wtt, law.mu_s))
+        // Without `sliding`, mu_s is 0 here (frictionless walls; see `solve_prepared`).
+        #[cfg(feature = "sliding")]
+        let bt = bound(b.wtt, law.mu_s);
+        #[cfg(not(feature = "sliding"))]
+        let bt = 0.0;
+        xt - clamp(xt - u[1], bt)
     };
     let xr = b.wrr * m;
     let er = xr - clamp(xr - u[2], bound(b.wrr, law.k_roll));
@@ -487,10 +499,17 @@ mod tests {
             1 => f64::INFINITY,
             _ => rng.range(0.0, 2.0 * r_i),
         };
+        // Without `sliding` the solver admits only mu_s in {∞, 0} (frictionless walls).
+        #[cfg(feature = "sliding")]
         let mu_s = match rng.below(4) {
             0 => f64::INFINITY,
             1 => rng.range(0.0, 2.0),
             2 => 1e-6,
+            _ => 0.0,
+        };
+        #[cfg(not(feature = "sliding"))]
+        let mu_s = match rng.below(4) {
+            0 | 1 => f64::INFINITY,
             _ => 0.0,
         };
         Law { k_roll, mu_s }
@@ -799,12 +818,15 @@ mod tests {
         assert!(residual(&b, &law, [1.0, 0.0, 0.0], [-0.1, 0.0, 0.0]) > 0.0);
         assert!(residual(&b, &law, q, [p[0], p[1], 1.1 * law.k_roll * p[0]]) > 0.0);
         assert!(residual(&b, &law, [1.0, 0.0, 0.0], [0.0, 0.3, 0.0]) > 0.0);
-        let coulomb = Law {
-            k_roll: 0.1,
-            mu_s: 0.2,
-        };
-        assert!(residual(&b, &coulomb, [1.0, 0.0, 0.0], [0.0, 0.3, 0.0]) > 0.0);
-        assert!(residual(&b, &coulomb, [1.0, 0.0, 0.0], [0.0; 3]) == 0.0);
+        #[cfg(feature = "sliding")]
+        {
+            let coulomb = Law {
+                k_roll: 0.1,
+                mu_s: 0.2,
+            };
+            assert!(residual(&b, &coulomb, [1.0, 0.0, 0.0], [0.0, 0.3, 0.0]) > 0.0);
+            assert!(residual(&b, &coulomb, [1.0, 0.0, 0.0], [0.0; 3]) == 0.0);
+        }
     }
 
     #[test]
@@ -921,13 +943,16 @@ mod tests {
             assert!((p[0] - pn).abs() <= 1e-15 * pn);
             check_laws(&Problem { b, law, q }, p, c, 1e-10).unwrap();
             // k = ∞, finite mu_s: never rolls.
-            let law = Law {
-                k_roll: f64::INFINITY,
-                mu_s: 0.4,
-            };
-            let (p, c) = solve(&b, &law, q);
-            assert!(!c.is_rolling());
-            check_laws(&Problem { b, law, q }, p, c, 1e-10).unwrap();
+            #[cfg(feature = "sliding")]
+            {
+                let law = Law {
+                    k_roll: f64::INFINITY,
+                    mu_s: 0.4,
+                };
+                let (p, c) = solve(&b, &law, q);
+                assert!(!c.is_rolling());
+                check_laws(&Problem { b, law, q }, p, c, 1e-10).unwrap();
+            }
         }
         // Open contacts give exact zeros whatever the law (no ∞·0).
         let (im, ii) = disk(1.0, 1.0);
@@ -1060,6 +1085,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "sliding")]
     fn disk_on_fixed_disk_slides_above_theta_s_without_rolling_resistance() {
         // Paper section II.B alternative: mu_r = ∞, the sliding angle θ_s as critical angle.
         let s = OnFixed {
