@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 //! Everything the kernel offers, in one firmware: the critical-angle bed of `ca_metrics.rs`
 //! (deposition and metrics), a snapshot of it saved and restored into second storage (same
-//! hash), and the CD scene of `cd_min.rs` with finite Coulomb sliding friction (mu_s = 0.5,
+//! hash), and the CD scene of `cd_min.rs`, with 12 disks and finite Coulomb sliding friction (mu_s = 0.5,
 //! needs `--features sliding`). Prints both state hashes without `core::fmt`; exit status 0, or 1
 //! on any error. Its text size is the "everything" figure of docs/footprint.md, and
 //! `kernel/tests/firmware_qemu.rs` checks both hashes against the host.
@@ -28,10 +28,11 @@ const THETA_C_DEG: u32 = 30;
 const SEED: u64 = 1;
 /// Sliding friction of the CD scene, in thousandths.
 const MU_S_MILLI: u32 = 500;
-const DEPOSITED: usize = 24;
+const DEPOSITED: usize = 12;
 const CAPACITY: usize = WIDTH as usize + DEPOSITED;
 const CONTACTS: usize = 3 * CAPACITY + 64;
-const GRID_WORDS: usize = 8 * 15;
+/// Grid words for 8 columns and 10 rows (what `Layout::for_def` asks for this capacity).
+const GRID_WORDS: usize = 8 * 11;
 
 #[entry]
 fn main() -> ! {
