@@ -28,6 +28,9 @@ have g++      || req+=(g++)
 have gcc      || req+=(gcc)
 have make     || req+=(make)
 have qemu-system-arm || req+=(qemu-system-arm)   # firmware determinism test (kernel/tests/firmware_qemu.rs)
+# The C firmware (firmware/c): arm-none-eabi-gcc 12 and newlib with rdimon semihosting (~800 MB).
+have arm-none-eabi-gcc || req+=(gcc-arm-none-eabi)
+dpkg-query -W -f='${Status}' libnewlib-arm-none-eabi 2>/dev/null | grep -q 'ok installed' || req+=(libnewlib-arm-none-eabi)
 if (( ${#req[@]} )); then
   log "apt-get install ${req[*]}"
   apt-get update -qq >/dev/null

@@ -188,6 +188,8 @@ fn c_firmware_through_the_c_abi_matches_the_host_bit_for_bit() {
         .arg("--target-dir")
         .arg(&tdir)
         .env_remove("CARGO_TARGET_DIR")
+        // Size-optimised like the Rust firmware (docs/footprint.md): 52 KB of text, not 81 KB.
+        .env("CARGO_PROFILE_RELEASE_OPT_LEVEL", "z")
         .status()
         .expect("run cargo for the archive");
     assert!(build.success(), "thumbv7em build of granbed-ffi failed");
