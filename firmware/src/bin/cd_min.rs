@@ -15,7 +15,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use granbed::cd::{Body, CdContact, Slot};
 use granbed::metrics::{self, MetricsDef};
-use granbed::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+use granbed::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error, Layout};
 use out::Line;
 
 /// The scene (printed, so the host test rebuilds exactly this bed).
@@ -28,6 +28,10 @@ const CAPACITY: usize = WIDTH as usize + DEPOSITED;
 const CONTACTS: usize = 3 * CAPACITY + 64;
 /// Grid words for 8 columns and 14 rows (what `Layout::for_def` asks for this capacity).
 const GRID_WORDS: usize = 8 * 15;
+/// Every byte of the scene, computed at compile time: the three bed arrays, the CD arrays and
+/// both state records (`CdLayout::total_bytes` is a `const fn`); `run` checks it against the
+/// layout `CdLayout::for_def` computes from the definitions.
+const BYTES: usize = CdLayout { bed: Layout::from_dims(CAPACITY, 8, 14), contacts: CONTACTS }.total_bytes();
 
 #[entry]
 fn main() -> ! {
@@ -49,7 +53,7 @@ fn run() -> Result<(), Error> {
     let def = BedDef { width: WIDTH as f64, theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
     let cd = CdDef::default();
     let layout = CdLayout::for_def(&def, &cd, CAPACITY, CONTACTS)?;
-    if layout.bed.grid_words != GRID_WORDS {
+    if layout.bed.grid_words != GRID_WORDS || layout.total_bytes() != BYTES {
         let mut l = Line::new();
         l.kv("grid words: need", layout.bed.grid_words as i64).kv("have", GRID_WORDS as i64);
         l.print();
