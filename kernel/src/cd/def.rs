@@ -334,6 +334,15 @@ mod tests {
         assert_eq!(bad(|d| d.mu_s = 0.3), finite_mu_s);
         assert_eq!(bad(|d| d.mu_s = 0.0), finite_mu_s);
         assert_eq!(bad(|d| d.mu_s = f64::INFINITY), Ok(()));
+        // ... and so is every constructor that validates: no layout, no state.
+        let sliding = CdDef {
+            mu_s: 0.3,
+            ..CdDef::default()
+        };
+        assert_eq!(
+            super::super::CdLayout::for_def(&bed, &sliding, 64, 64).map(|_| ()),
+            finite_mu_s
+        );
         assert_eq!(
             bad(|d| d.solver.tolerance = 0.0),
             Err(Error::InvalidArgument)
