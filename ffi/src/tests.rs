@@ -165,6 +165,8 @@ fn status_numbers_and_texts() {
         let t = unsafe { CStr::from_ptr(gb_status_string(s as u32)) };
         assert_eq!(t.to_str().unwrap(), e.as_str(), "text of {e:?}");
     }
+    // A feature the build leaves out (kernel Error::Unsupported) is GB_STATUS_UNSUPPORTED.
+    assert_eq!(GbStatus::from(Unsupported), GbStatus::Unsupported);
     let mut seen = Vec::new();
     for s in ALL_STATUSES {
         assert!(!seen.contains(&(s as u32)), "status number reused: {s:?}");
