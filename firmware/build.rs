@@ -7,7 +7,11 @@ use std::{env, fs, path::PathBuf};
 fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
     let target = env::var("TARGET").expect("TARGET");
-    let src = if target == "thumbv7m-none-eabi" { "memory-lm3s6965.x" } else { "memory-mps2-an386.x" };
+    let src = if target == "thumbv7m-none-eabi" {
+        "memory-lm3s6965.x"
+    } else {
+        "memory-mps2-an386.x"
+    };
     fs::copy(src, out.join("memory.x")).expect("copy memory map");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory-mps2-an386.x");

@@ -15,7 +15,10 @@ pub struct Line {
 impl Line {
     /// An empty line.
     pub const fn new() -> Line {
-        Line { buf: [0; 160], len: 0 }
+        Line {
+            buf: [0; 160],
+            len: 0,
+        }
     }
 
     fn byte(&mut self, b: u8) {
@@ -64,7 +67,11 @@ impl Line {
         self.s("0x");
         for k in 0..16 {
             let nib = ((v >> (60 - 4 * k)) & 0xf) as u8;
-            self.byte(if nib < 10 { b'0' + nib } else { b'a' + nib - 10 });
+            self.byte(if nib < 10 {
+                b'0' + nib
+            } else {
+                b'a' + nib - 10
+            });
         }
         self
     }

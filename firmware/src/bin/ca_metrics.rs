@@ -15,9 +15,9 @@ mod out;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
-use out::Line;
 use granbed::metrics::{self, MetricsDef};
 use granbed::{BedDef, BedMut, BedState, Disk, Layout};
+use out::Line;
 
 /// The scene (printed, so the host test rebuilds exactly this bed).
 const THETA_C_DEG: u32 = 30;
@@ -30,20 +30,32 @@ const GRID_WORDS: usize = 32 * 32;
 #[entry]
 fn main() -> ! {
     let ok = run().is_ok();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     #[allow(clippy::empty_loop)]
     loop {}
 }
 
 fn run() -> Result<(), granbed::Error> {
-    let disks = cortex_m::singleton!(: [Disk; CAPACITY] = [Disk::ZERO; CAPACITY]).ok_or(granbed::Error::InvalidArgument)?;
-    let next = cortex_m::singleton!(: [u32; CAPACITY] = [0; CAPACITY]).ok_or(granbed::Error::InvalidArgument)?;
-    let grid = cortex_m::singleton!(: [u32; GRID_WORDS] = [0; GRID_WORDS]).ok_or(granbed::Error::InvalidArgument)?;
-    let def = BedDef { theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
+    let disks = cortex_m::singleton!(: [Disk; CAPACITY] = [Disk::ZERO; CAPACITY])
+        .ok_or(granbed::Error::InvalidArgument)?;
+    let next = cortex_m::singleton!(: [u32; CAPACITY] = [0; CAPACITY])
+        .ok_or(granbed::Error::InvalidArgument)?;
+    let grid = cortex_m::singleton!(: [u32; GRID_WORDS] = [0; GRID_WORDS])
+        .ok_or(granbed::Error::InvalidArgument)?;
+    let def = BedDef {
+        theta_c_deg: THETA_C_DEG as f64,
+        seed: SEED,
+        ..BedDef::default()
+    };
     let layout = Layout::for_def(&def, CAPACITY)?;
     if layout.grid_words != GRID_WORDS {
         let mut l = Line::new();
-        l.kv("grid words: need", layout.grid_words as i64).kv("have", GRID_WORDS as i64);
+        l.kv("grid words: need", layout.grid_words as i64)
+            .kv("have", GRID_WORDS as i64);
         l.print();
         return Err(granbed::Error::StorageTooSmall);
     }
@@ -52,11 +64,17 @@ fn run() -> Result<(), granbed::Error> {
     bed.deposit(DEPOSITED)?;
     let m = metrics::measure(&bed.as_ref(), &MetricsDef::default())?;
     let mut l = Line::new();
-    l.s("scene").kv("theta_c_deg", THETA_C_DEG as i64).kv("seed", SEED as i64);
+    l.s("scene")
+        .kv("theta_c_deg", THETA_C_DEG as i64)
+        .kv("seed", SEED as i64);
     l.kv("deposited", DEPOSITED as i64).kv("width", 32);
     l.print();
-    l.s("metrics").ppm("rho_ppm", m.rho).ppm("z_ppm", m.z).ppm("a_ppm", m.anisotropy);
-    l.ppm("theta_f_udeg", m.theta_f_deg).kv("contacts", m.contacts as i64);
+    l.s("metrics")
+        .ppm("rho_ppm", m.rho)
+        .ppm("z_ppm", m.z)
+        .ppm("a_ppm", m.anisotropy);
+    l.ppm("theta_f_udeg", m.theta_f_deg)
+        .kv("contacts", m.contacts as i64);
     l.kv("bytes", layout.total_bytes() as i64);
     l.print();
     l.s("hash=").hex(bed.as_ref().state_hash());

@@ -18,7 +18,11 @@ const GRID_WORDS: usize = 32 * 32;
 #[entry]
 fn main() -> ! {
     let ok = run().is_some();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     #[allow(clippy::empty_loop)]
     loop {}
 }
@@ -27,7 +31,11 @@ fn run() -> Option<()> {
     let disks = cortex_m::singleton!(: [Disk; CAPACITY] = [Disk::ZERO; CAPACITY])?;
     let next = cortex_m::singleton!(: [u32; CAPACITY] = [0; CAPACITY])?;
     let grid = cortex_m::singleton!(: [u32; GRID_WORDS] = [0; GRID_WORDS])?;
-    let def = BedDef { theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
+    let def = BedDef {
+        theta_c_deg: THETA_C_DEG as f64,
+        seed: SEED,
+        ..BedDef::default()
+    };
     let layout = Layout::for_def(&def, CAPACITY).ok()?;
     if layout.grid_words != GRID_WORDS {
         return None;
@@ -39,7 +47,11 @@ fn run() -> Option<()> {
     let mut line = *b"hash=0x0000000000000000\n";
     for i in 0..16 {
         let nib = ((h >> (60 - 4 * i)) & 0xf) as u8;
-        line[7 + i] = if nib < 10 { b'0' + nib } else { b'a' + nib - 10 };
+        line[7 + i] = if nib < 10 {
+            b'0' + nib
+        } else {
+            b'a' + nib - 10
+        };
     }
     hio::hstdout().ok()?.write_all(&line).ok()
 }

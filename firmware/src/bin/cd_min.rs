@@ -31,12 +31,20 @@ const GRID_WORDS: usize = 8 * 15;
 /// Every byte of the scene, computed at compile time: the three bed arrays, the CD arrays and
 /// both state records (`CdLayout::total_bytes` is a `const fn`); `run` checks it against the
 /// layout `CdLayout::for_def` computes from the definitions.
-const BYTES: usize = CdLayout { bed: Layout::from_dims(CAPACITY, 8, 14), contacts: CONTACTS }.total_bytes();
+const BYTES: usize = CdLayout {
+    bed: Layout::from_dims(CAPACITY, 8, 14),
+    contacts: CONTACTS,
+}
+.total_bytes();
 
 #[entry]
 fn main() -> ! {
     let ok = run().is_ok();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     #[allow(clippy::empty_loop)]
     loop {}
 }
@@ -50,12 +58,18 @@ fn run() -> Result<(), Error> {
     let contacts =
         cortex_m::singleton!(: [CdContact; CONTACTS] = [CdContact::ZERO; CONTACTS]).ok_or(e)?;
     let slots = cortex_m::singleton!(: [Slot; CONTACTS] = [Slot::ZERO; CONTACTS]).ok_or(e)?;
-    let def = BedDef { width: WIDTH as f64, theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
+    let def = BedDef {
+        width: WIDTH as f64,
+        theta_c_deg: THETA_C_DEG as f64,
+        seed: SEED,
+        ..BedDef::default()
+    };
     let cd = CdDef::default();
     let layout = CdLayout::for_def(&def, &cd, CAPACITY, CONTACTS)?;
     if layout.bed.grid_words != GRID_WORDS || layout.total_bytes() != BYTES {
         let mut l = Line::new();
-        l.kv("grid words: need", layout.bed.grid_words as i64).kv("have", GRID_WORDS as i64);
+        l.kv("grid words: need", layout.bed.grid_words as i64)
+            .kv("have", GRID_WORDS as i64);
         l.print();
         return Err(Error::StorageTooSmall);
     }
@@ -66,14 +80,22 @@ fn run() -> Result<(), Error> {
     let sum = bed.deposit(DEPOSITED)?;
     let m = metrics::measure(&bed.bed(), &MetricsDef::default())?;
     let mut l = Line::new();
-    l.s("scene").kv("theta_c_deg", THETA_C_DEG as i64).kv("seed", SEED as i64);
-    l.kv("deposited", DEPOSITED as i64).kv("width", WIDTH as i64);
+    l.s("scene")
+        .kv("theta_c_deg", THETA_C_DEG as i64)
+        .kv("seed", SEED as i64);
+    l.kv("deposited", DEPOSITED as i64)
+        .kv("width", WIDTH as i64);
     l.print();
-    l.s("cd").kv("steps", sum.steps as i64).kv("sweeps", sum.sweeps as i64);
-    l.kv("unconverged", sum.unconverged_steps as i64).kv("cap_hits", sum.settle_cap_hits as i64);
+    l.s("cd")
+        .kv("steps", sum.steps as i64)
+        .kv("sweeps", sum.sweeps as i64);
+    l.kv("unconverged", sum.unconverged_steps as i64)
+        .kv("cap_hits", sum.settle_cap_hits as i64);
     l.kv("bytes", layout.total_bytes() as i64);
     l.print();
-    l.s("metrics").ppm("z_ppm", m.z).kv("contacts", m.contacts as i64);
+    l.s("metrics")
+        .ppm("z_ppm", m.z)
+        .kv("contacts", m.contacts as i64);
     l.print();
     l.s("hash=").hex(bed.as_ref().state_hash());
     l.print().ok_or(e)?;

@@ -15,7 +15,9 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::debug;
 use granbed::cd::{Body, CdContact, Slot};
 use granbed::metrics::{self, MetricsDef};
-use granbed::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error, Layout, snapshot};
+use granbed::{
+    BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error, Layout, snapshot,
+};
 use out::Line;
 
 const CA_DEPOSITED: usize = 300;
@@ -37,7 +39,11 @@ const GRID_WORDS: usize = 8 * 11;
 #[entry]
 fn main() -> ! {
     let ok = ca().is_ok() && cd().is_ok();
-    debug::exit(if ok { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if ok {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     #[allow(clippy::empty_loop)]
     loop {}
 }
@@ -47,11 +53,16 @@ fn ca() -> Result<(), Error> {
     let disks = cortex_m::singleton!(: [Disk; CA_CAPACITY] = [Disk::ZERO; CA_CAPACITY]).ok_or(e)?;
     let next = cortex_m::singleton!(: [u32; CA_CAPACITY] = [0; CA_CAPACITY]).ok_or(e)?;
     let grid = cortex_m::singleton!(: [u32; CA_GRID_WORDS] = [0; CA_GRID_WORDS]).ok_or(e)?;
-    let disks2 = cortex_m::singleton!(: [Disk; CA_CAPACITY] = [Disk::ZERO; CA_CAPACITY]).ok_or(e)?;
+    let disks2 =
+        cortex_m::singleton!(: [Disk; CA_CAPACITY] = [Disk::ZERO; CA_CAPACITY]).ok_or(e)?;
     let next2 = cortex_m::singleton!(: [u32; CA_CAPACITY] = [0; CA_CAPACITY]).ok_or(e)?;
     let grid2 = cortex_m::singleton!(: [u32; CA_GRID_WORDS] = [0; CA_GRID_WORDS]).ok_or(e)?;
     let snap = cortex_m::singleton!(: [u8; SNAP_BYTES] = [0; SNAP_BYTES]).ok_or(e)?;
-    let def = BedDef { theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
+    let def = BedDef {
+        theta_c_deg: THETA_C_DEG as f64,
+        seed: SEED,
+        ..BedDef::default()
+    };
     let layout = Layout::for_def(&def, CA_CAPACITY)?;
     if layout.grid_words != CA_GRID_WORDS {
         return Err(Error::StorageTooSmall);
@@ -68,8 +79,12 @@ fn ca() -> Result<(), Error> {
         return Err(Error::BadSnapshot);
     }
     let mut l = Line::new();
-    l.s("ca").kv("theta_c_deg", THETA_C_DEG as i64).kv("seed", SEED as i64);
-    l.kv("deposited", CA_DEPOSITED as i64).ppm("rho_ppm", m.rho).kv("snapshot_bytes", n as i64);
+    l.s("ca")
+        .kv("theta_c_deg", THETA_C_DEG as i64)
+        .kv("seed", SEED as i64);
+    l.kv("deposited", CA_DEPOSITED as i64)
+        .ppm("rho_ppm", m.rho)
+        .kv("snapshot_bytes", n as i64);
     l.s(" hash=").hex(h);
     l.print().ok_or(e)
 }
@@ -83,8 +98,16 @@ fn cd() -> Result<(), Error> {
     let contacts =
         cortex_m::singleton!(: [CdContact; CONTACTS] = [CdContact::ZERO; CONTACTS]).ok_or(e)?;
     let slots = cortex_m::singleton!(: [Slot; CONTACTS] = [Slot::ZERO; CONTACTS]).ok_or(e)?;
-    let def = BedDef { width: WIDTH as f64, theta_c_deg: THETA_C_DEG as f64, seed: SEED, ..BedDef::default() };
-    let cd = CdDef { mu_s: MU_S_MILLI as f64 / 1000.0, ..CdDef::default() };
+    let def = BedDef {
+        width: WIDTH as f64,
+        theta_c_deg: THETA_C_DEG as f64,
+        seed: SEED,
+        ..BedDef::default()
+    };
+    let cd = CdDef {
+        mu_s: MU_S_MILLI as f64 / 1000.0,
+        ..CdDef::default()
+    };
     let layout = CdLayout::for_def(&def, &cd, CAPACITY, CONTACTS)?;
     if layout.bed.grid_words != GRID_WORDS {
         return Err(Error::StorageTooSmall);
@@ -95,8 +118,12 @@ fn cd() -> Result<(), Error> {
     let mut bed = CdMut::init(bed, &mut cst, bodies, contacts, slots, &cd, &layout)?;
     let sum = bed.deposit(DEPOSITED)?;
     let mut l = Line::new();
-    l.s("cd").kv("theta_c_deg", THETA_C_DEG as i64).kv("seed", SEED as i64);
-    l.kv("deposited", DEPOSITED as i64).kv("width", WIDTH as i64).kv("mu_s_milli", MU_S_MILLI as i64);
+    l.s("cd")
+        .kv("theta_c_deg", THETA_C_DEG as i64)
+        .kv("seed", SEED as i64);
+    l.kv("deposited", DEPOSITED as i64)
+        .kv("width", WIDTH as i64)
+        .kv("mu_s_milli", MU_S_MILLI as i64);
     l.kv("steps", sum.steps as i64);
     l.s(" hash=").hex(bed.as_ref().state_hash());
     l.print().ok_or(e)
