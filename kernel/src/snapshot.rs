@@ -35,7 +35,7 @@ pub const VERSION: u32 = 1;
 /// Kind tag of a critical-angle bed.
 pub const KIND_CA: u32 = 1;
 
-const HEADER: usize = 8 + 4 + 4 + 8 + 8;
+pub(crate) const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 const FIXED_PAYLOAD: usize = 5 * 8 + 8 + 3 * 4 + 3 * 4 + 3 * 4 + 3 * 8 + 8 * 8;
 
 /// The field list of the version-1 CA payload; its hash is the layout hash.
@@ -56,32 +56,32 @@ pub fn size(bed: &BedRef<'_>) -> usize {
     HEADER + FIXED_PAYLOAD + 24 * bed.disks().len() + 8
 }
 
-struct Writer<'a> {
-    buf: &'a mut [u8],
-    at: usize,
+pub(crate) struct Writer<'a> {
+    pub(crate) buf: &'a mut [u8],
+    pub(crate) at: usize,
 }
 impl Writer<'_> {
-    fn bytes(&mut self, b: &[u8]) {
+    pub(crate) fn bytes(&mut self, b: &[u8]) {
         self.buf[self.at..self.at + b.len()].copy_from_slice(b);
         self.at += b.len();
     }
-    fn u32(&mut self, v: u32) {
+    pub(crate) fn u32(&mut self, v: u32) {
         self.bytes(&v.to_le_bytes());
     }
-    fn u64(&mut self, v: u64) {
+    pub(crate) fn u64(&mut self, v: u64) {
         self.bytes(&v.to_le_bytes());
     }
-    fn f64(&mut self, v: f64) {
+    pub(crate) fn f64(&mut self, v: f64) {
         self.u64(v.to_bits());
     }
 }
 
-struct Reader<'a> {
-    buf: &'a [u8],
-    at: usize,
+pub(crate) struct Reader<'a> {
+    pub(crate) buf: &'a [u8],
+    pub(crate) at: usize,
 }
 impl Reader<'_> {
-    fn take<const N: usize>(&mut self) -> Result<[u8; N], Error> {
+    pub(crate) fn take<const N: usize>(&mut self) -> Result<[u8; N], Error> {
         let s = self
             .buf
             .get(self.at..self.at + N)
@@ -91,18 +91,18 @@ impl Reader<'_> {
         a.copy_from_slice(s);
         Ok(a)
     }
-    fn u32(&mut self) -> Result<u32, Error> {
+    pub(crate) fn u32(&mut self) -> Result<u32, Error> {
         Ok(u32::from_le_bytes(self.take()?))
     }
-    fn u64(&mut self) -> Result<u64, Error> {
+    pub(crate) fn u64(&mut self) -> Result<u64, Error> {
         Ok(u64::from_le_bytes(self.take()?))
     }
-    fn f64(&mut self) -> Result<f64, Error> {
+    pub(crate) fn f64(&mut self) -> Result<f64, Error> {
         Ok(f64::from_bits(self.u64()?))
     }
 }
 
-fn checksum(b: &[u8]) -> u64 {
+pub(crate) fn checksum(b: &[u8]) -> u64 {
     let mut h = Fnv::new();
     for chunk in b.chunks(8) {
         let mut w = [0u8; 8];

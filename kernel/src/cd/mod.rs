@@ -32,6 +32,8 @@ pub mod def;
 pub mod forces;
 pub mod local;
 pub mod protocol;
+#[cfg(feature = "snapshot")]
+pub mod snapshot;
 pub mod state;
 mod step;
 

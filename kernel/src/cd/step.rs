@@ -141,7 +141,8 @@ pub(crate) fn inv_mass(density: f64, r: f64) -> (f64, f64) {
 impl<'a> CdMut<'a> {
     /// Advances the bed by one time step. On `Err(CapacityExceeded)` (more contacts within the
     /// alert distance than the contact capacity; see `CdState::contacts_needed`) nothing is
-    /// changed.
+    /// changed. With the feature `validate`, `validate::check_cd` runs after the step and an
+    /// `Err(Invariant(..))` names what broke (the step is applied).
     pub fn step(&mut self) -> Result<StepStats, Error> {
         self.sync_bodies();
         let n = match self.detect() {
@@ -156,7 +157,11 @@ impl<'a> CdMut<'a> {
         let free2 = self.free_scale(n);
         let cold = self.warm_start(n) == 0;
         let (sweeps, outcome, res, res_max) = self.solve(n, free2, cold);
-        Ok(self.finish(n, sweeps, outcome, res, res_max))
+        let stats = self.finish(n, sweeps, outcome, res, res_max);
+        // Validation mode: every invariant after every step (the step stays applied).
+        #[cfg(feature = "validate")]
+        crate::validate::check_cd(&self.as_ref())?;
+        Ok(stats)
     }
 
     /// Builds the contact list in the slots; `Err(needed)` if it does not fit.
