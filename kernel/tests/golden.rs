@@ -14,8 +14,9 @@
 //! [`GOLDEN_CA_HASH`] from this file and requires the C, C++ and Fortran drivers to print it for
 //! the same scene. Runs in debug and release (CI runs both) and, for the small scene, under Miri.
 //!
-//! A contact-dynamics scene will be one more entry of `SCENES` (its own kind of run, the same
-//! check).
+//! The contact-dynamics scene ([`GOLDEN_CD`]: width 8, theta_c 30, seed 7, 30 disks deposited
+//! by CD, 10 more steps) pins `CdRef::state_hash` and the FNV-1a hash of its CD snapshot in one
+//! constant, printed ready to paste on a mismatch.
 #![cfg(all(feature = "ca", feature = "metrics"))]
 
 mod common;
@@ -156,5 +157,102 @@ fn golden_ca_snapshot_bytes_are_pinned() {
         (GOLDEN_CA_SNAPSHOT_LEN, GOLDEN_CA_SNAPSHOT_FNV),
         "got len {n} fnv 0x{h:016X} (snapshot format version {})",
         granbed::snapshot::VERSION
+    );
+}
+
+#[cfg(feature = "cd")]
+#[path = "cd_common/mod.rs"]
+mod cd_common;
+
+/// The golden contact-dynamics scene: width 8, theta_c = 30 degrees, seed 7, the default
+/// `CdDef`; 30 disks deposited by CD (`CdMut::deposit(30)`), then 10 more steps.
+#[cfg(feature = "cd")]
+pub const GOLDEN_CD_DISKS: usize = 30;
+/// Steps after the deposition of the golden CD scene.
+#[cfg(feature = "cd")]
+pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
+/// The pinned results of the golden CD scene, in one constant: on a deliberate solver change
+/// the test prints the new constant, ready to paste (the commit says why).
+#[cfg(feature = "cd")]
+pub const GOLDEN_CD: GoldenCd = GoldenCd {
+    hash: 0x9405_778D_3001_3B6C,
+    snapshot_fnv: 0x9DC2_ADA8_8621_B7B7,
+};
+
+/// Pinned values of the golden CD scene.
+#[cfg(feature = "cd")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GoldenCd {
+    /// `CdRef::state_hash` (bed, bodies, contacts and impulses, counters including the step
+    /// count, SWEEP draws).
+    pub hash: u64,
+    /// FNV-1a 64 of the scene's CD snapshot bytes (`cd::snapshot::save`); 0 without the
+    /// `snapshot` feature.
+    pub snapshot_fnv: u64,
+}
+
+#[cfg(feature = "cd")]
+fn golden_cd() -> cd_common::HeapCd {
+    let def = BedDef {
+        width: 8.0,
+        theta_c_deg: 30.0,
+        seed: 7,
+        ..BedDef::default()
+    };
+    let cd = granbed::CdDef::default();
+    let mut h = cd_common::HeapCd::new(&def, &cd, GOLDEN_CD_DISKS, 0);
+    h.cd().deposit(GOLDEN_CD_DISKS).unwrap();
+    for _ in 0..GOLDEN_CD_EXTRA_STEPS {
+        h.cd().step().unwrap();
+    }
+    h
+}
+
+/// FNV-1a 64 of the CD snapshot of `v` (the snapshot length is checked against the format:
+/// 532 fixed bytes, 24 per disk, 56 per body, 64 per contact, 8 of checksum).
+#[cfg(all(feature = "cd", feature = "snapshot"))]
+fn cd_snapshot_fnv(v: &granbed::CdRef<'_>) -> u64 {
+    let mut buf = vec![0u8; granbed::cd::snapshot::size(v)];
+    let n = granbed::cd::snapshot::save(v, &mut buf).unwrap();
+    let (len, contacts) = (v.bed().disks().len(), v.contacts().len());
+    assert_eq!(n, 532 + 80 * len + 64 * contacts + 8);
+    let mut f: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in &buf[..n] {
+        f ^= b as u64;
+        f = f.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    f
+}
+
+#[cfg(all(feature = "cd", not(feature = "snapshot")))]
+fn cd_snapshot_fnv(_: &granbed::CdRef<'_>) -> u64 {
+    GOLDEN_CD.snapshot_fnv
+}
+
+/// The golden CD scene gives the pinned state hash, and its snapshot the pinned bytes (a
+/// format change must change `cd::snapshot::layout_hash`, so that old snapshots are refused as
+/// `BadSnapshot`, never misread; the bytes follow the state, so a solver change re-pins both).
+#[cfg(feature = "cd")]
+#[test]
+#[cfg_attr(
+    miri,
+    ignore = "a CD deposition of hundreds of steps; miri_scenes.rs has a tiny one"
+)]
+fn golden_cd_scene_gives_the_pinned_hash() {
+    let h = golden_cd();
+    let v = h.view();
+    assert_eq!(validate::check_cd(&v), Ok(()));
+    assert_eq!(v.bed().state().len(), 8 + GOLDEN_CD_DISKS);
+    let got = GoldenCd {
+        hash: v.state_hash(),
+        snapshot_fnv: cd_snapshot_fnv(&v),
+    };
+    assert!(
+        got == GOLDEN_CD,
+        "golden CD scene changed ({} steps); pin only with a documented solver change:\n\
+         pub const GOLDEN_CD: GoldenCd = GoldenCd {{ hash: 0x{:016X}, snapshot_fnv: 0x{:016X} }};",
+        v.state().counters().steps,
+        got.hash,
+        got.snapshot_fnv
     );
 }
