@@ -16,14 +16,15 @@
 //! A crash (panic, abort, sanitizer report) or a timeout is a finding. `tests/replay.rs` runs the
 //! same functions over `corpus/` and `regressions/` on stable, without libFuzzer.
 //!
-//! Room for contact dynamics: a CD bed will be another `Kind` in [`sequence`] (its own init and
-//! step calls next to `gb_bed_deposit`) and another base snapshot in [`snapshot`]; the checks
-//! stay the same.
+//! Contact dynamics has no C ABI yet: the [`cd`] target drives the kernel's CD API directly
+//! (`cd.rs`).
 
 // The helpers take `GbBed*` values the harness itself got from `gb_bed_init` or a restore, over
 // memory it owns (`Mem`), exactly as a C caller would; marking each `unsafe` would only move the
 // same promise one level up.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
+
+pub mod cd;
 
 use core::ffi::c_void;
 use core::ptr::{null, null_mut};

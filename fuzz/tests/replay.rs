@@ -60,6 +60,11 @@ fn replay_snapshot() {
     replay("snapshot", granbed_fuzz::snapshot);
 }
 
+#[test]
+fn replay_cd() {
+    replay("cd", granbed_fuzz::cd::cd);
+}
+
 /// The empty input and a few fixed ones run every target's setup path.
 #[test]
 fn trivial_inputs() {
@@ -67,6 +72,7 @@ fn trivial_inputs() {
         granbed_fuzz::defs(b);
         granbed_fuzz::sequence(b);
         granbed_fuzz::snapshot(b);
+        granbed_fuzz::cd::cd(b);
     }
 }
 
@@ -218,6 +224,7 @@ fn one_input_from_env() {
         "defs" => granbed_fuzz::defs(&b),
         "sequence" => granbed_fuzz::sequence(&b),
         "snapshot" => granbed_fuzz::snapshot(&b),
+        "cd" => granbed_fuzz::cd::cd(&b),
         _ => panic!("unknown target {t}"),
     }
 }
