@@ -434,8 +434,8 @@ pub fn cd(data: &[u8]) {
                 let layout2 = CdLayout::for_def(
                     &def,
                     s.cst.def(),
-                    cap + more as usize,
-                    layout.contacts + more as usize * 7,
+                    s.layout.bed.capacity + more as usize,
+                    s.layout.contacts + more as usize * 7,
                 )
                 .expect("layout");
                 let mut t = Store::new(&def, &cdef, &layout2, 0).expect("fresh store");

@@ -179,10 +179,11 @@ fn restored_cd_runs_continue_bit_for_bit_at_every_cut_point() {
             }
             let v = part.view();
             let n = v.bed().disks().len();
-            if let Some(b) = v.bodies().get(n.wrapping_sub(1)) {
-                if b.fixed == 0 && (b.vx * b.vx + b.vy * b.vy).sqrt() > 1e-3 {
-                    falling_cuts += 1;
-                }
+            if let Some(b) = v.bodies().get(n.wrapping_sub(1))
+                && b.fixed == 0
+                && (b.vx * b.vx + b.vy * b.vy).sqrt() > 1e-3
+            {
+                falling_cuts += 1;
             }
             let bytes = save(&part);
             // Into the same capacities and into larger ones: the same continuation.
@@ -258,9 +259,7 @@ fn the_settle_progress_survives_a_cut() {
 }
 
 /// The raw contents of a target, to see that a refused restore wrote nothing.
-fn raw(
-    t: &HeapCd,
-) -> (
+type Raw = (
     BedState,
     Vec<Disk>,
     Vec<u32>,
@@ -268,7 +267,9 @@ fn raw(
     CdState,
     Vec<Body>,
     Vec<CdContact>,
-) {
+);
+
+fn raw(t: &HeapCd) -> Raw {
     (
         t.st.clone(),
         t.disks.clone(),

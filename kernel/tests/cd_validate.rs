@@ -92,11 +92,14 @@ fn beds_the_kernel_builds_pass() {
     }
 }
 
+/// A way to break one invariant.
+type Corrupt<'a> = Box<dyn Fn(&mut HeapCd) + 'a>;
+
 #[test]
 #[cfg_attr(miri, ignore = "CD runs")]
 fn each_broken_invariant_is_named() {
     let n = |h: &HeapCd| h.view().bed().disks().len();
-    let cases: Vec<(&str, Invariant, Box<dyn Fn(&mut HeapCd)>)> = vec![
+    let cases: Vec<(&str, Invariant, Corrupt)> = vec![
         (
             "NaN position",
             Invariant::NonFinite,

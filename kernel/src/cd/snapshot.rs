@@ -495,7 +495,7 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     let finals = [cv[0], cv[1], cv[2], cv[3], cv[4], cv[7]]
         .iter()
         .try_fold(0u64, |a, &v| a.checked_add(v));
-    if !finals.is_some_and(|s| s <= deposited)
+    if finals.is_none_or(|s| s > deposited)
         || cv[5] > deposited
         || cv[6] > deposited.saturating_mul(u32::MAX as u64)
     {
