@@ -243,8 +243,16 @@ impl CdDef {
         check(s.relaxation > 0.0 && s.relaxation < 2.0)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
         check(t.max_steps >= 1 && t.relax_max_steps >= 1 && t.release_gap >= 0.0)?;
+        // Masses m = density π r² and inverse inertias 2 / (m r²) of the smallest, largest and
+        // base disks must be normal numbers: a radius of 1e-200 (which `BedDef` allows) gives
+        // m = 0 and infinite inverse masses, hence NaN velocities (fuzz finding F10).
+        for r in [bed.radius, bed.max_radius(), bed.base_radius] {
+            let m = self.density * core::f64::consts::PI * r * r;
+            let im = 1.0 / m;
+            check(m.is_normal() && im.is_normal() && (2.0 * im / (r * r)).is_normal())?;
+        }
         let u = Units::new(self, bed);
-        check(u.alert.is_finite() && u.alert < 4.0 * bed.max_radius())
+        check(u.alert.is_finite() && u.alert < 4.0 * bed.max_radius() && u.mass_mean.is_normal())
     }
 }
 

@@ -578,14 +578,12 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
         return Err(bad);
     }
     // Disks: the base row exactly where `BedMut::init` puts it; every other disk finite,
-    // inside the width, of a radius `add_disk` accepts (0 < r <= r_max), and at a height a
-    // deposition can reach: disk i rests on a disk j < i (or the base or the floor) and is
-    // released at most `release_gap` above it, so -d_max <= y_i <= (i + 1)(d_max + gap) + d_max
-    // (a forged height made every top-down column scan endless, CA fuzz finding F6).
+    // inside the width, of a radius in the bed's range and at a height `add_disk` accepts
+    // (`state::height_bound`: a forged height made every top-down column scan endless, CA
+    // fuzz finding F6; a radius below the range gave NaN masses, F10).
     let disks_at = r.at;
     let rb = bed_def.base_radius;
     let rmax = bed_def.max_radius();
-    let dmax = 2.0 * rmax;
     let gap = cd_def.settle.release_gap;
     for i in 0..len as usize {
         let d = Disk {
@@ -598,9 +596,8 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
         } else {
             d.x.is_finite()
                 && d.y.is_finite()
-                && d.y >= -dmax
-                && d.y <= (i + 1) as f64 * (dmax + gap) + dmax
-                && d.r > 0.0
+                && d.y.abs() <= super::state::height_bound(&bed_def, gap, i)
+                && d.r >= bed_def.radius
                 && d.r <= rmax
                 && d.x >= 0.0
                 && d.x <= bed_def.width

@@ -427,6 +427,17 @@ impl CdState {
     }
 }
 
+/// Largest |y| of disk `i` (index, base included) in a CD bed: what deposition can build
+/// (disk i rests on a disk below it, released at most `release_gap` above it:
+/// (i + 1)(d_max + gap) + d_max), and never less than 2^20 largest diameters, so that hand-built
+/// scenes (a disk dropped from high up) fit. Column scans walk the grid rows from a column's
+/// top down, so a height far beyond this (1e91) would make them endless (CA finding F6).
+/// `add_disk` and `cd::snapshot::restore` refuse disks above it.
+pub fn height_bound(def: &crate::def::BedDef, release_gap: f64, i: usize) -> f64 {
+    let dmax = 2.0 * def.max_radius();
+    ((i + 1) as f64 * (dmax + release_gap) + dmax).max((1u64 << 20) as f64 * dmax)
+}
+
 /// Mutable view of a CD bed: a [`BedMut`] plus the CD arrays, all caller-owned.
 pub struct CdMut<'a> {
     pub(crate) bed: BedMut<'a>,
@@ -557,18 +568,26 @@ impl<'a> CdMut<'a> {
     }
 
     /// Adds a disk at rest at `(x, y)` with radius `r` (x in [0, width), r within the bed's
-    /// radius range, no NaN), fixed or mobile, and returns its index. Overlaps are not checked.
-    /// The contact list is kept: the new disk's contacts start cold at the next step.
+    /// radius range [`radius`, max radius], |y| within [`height_bound`], no NaN), fixed or
+    /// mobile, and returns its index. Overlaps are not checked. The contact list is kept: the
+    /// new disk's contacts start cold at the next step.
+    ///
+    /// [`radius`]: crate::BedDef::radius
     pub fn add_disk(&mut self, x: f64, y: f64, r: f64, fixed: bool) -> Result<usize, Error> {
         if !(x.is_finite() && y.is_finite() && r.is_finite()) {
             return Err(Error::NonFinite);
         }
         let def = *self.bed.st.def();
-        if !(0.0..def.width).contains(&x) || r <= 0.0 || r > def.max_radius() {
+        // A radius below the bed's range (fuzz finding F10: r = 7e-299, whose mass r² rounds
+        // to 0, gave an infinite inverse mass and NaN positions) and a height no column scan
+        // can reach (CA finding F6) are refused.
+        let k = self.bed.st.len();
+        let hb = height_bound(&def, self.st.def.settle.release_gap, k);
+        if !(0.0..def.width).contains(&x) || r < def.radius || r > def.max_radius() || y.abs() > hb
+        {
             return Err(Error::InvalidArgument);
         }
         self.sync_bodies();
-        let k = self.bed.st.len();
         if k >= self.bed.st.capacity() {
             return Err(Error::CapacityExceeded);
         }
