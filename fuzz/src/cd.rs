@@ -312,6 +312,10 @@ pub fn cd(data: &[u8]) {
     }
     let cdef = bounded(cdef);
     let layout = CdLayout::for_def(&def, &cdef, cap, contacts).expect("bounded def validates");
+    let debug = std::env::var_os("GB_FUZZ_DEBUG").is_some();
+    if debug {
+        eprintln!("bed {def:?}\ncd {cdef:?}\ncap {cap} contacts {contacts} ca {ca}");
+    }
     let mut s = match Store::new(&def, &cdef, &layout, ca.min(extra)) {
         Ok(s) => s,
         Err(e) => panic!("store: {e:?}"),
@@ -324,6 +328,13 @@ pub fn cd(data: &[u8]) {
         }
         let op = inp.u8() % 14;
         let before = s.hash();
+        if debug {
+            eprintln!(
+                "op {op} (len {}, contacts {})",
+                s.st.len(),
+                s.cst.contact_count()
+            );
+        }
         let r: Result<(), Error> = match op {
             0 => {
                 let n = match inp.u8() % 4 {
@@ -371,6 +382,9 @@ pub fn cd(data: &[u8]) {
             6 => {
                 let (x, y, rad) = (inp.f64(), inp.f64(), inp.f64());
                 let fixed = inp.u8() & 1 != 0;
+                if debug {
+                    eprintln!("  add_disk({x:e}, {y:e}, {rad:e}, {fixed})");
+                }
                 let over =
                     x.is_finite() && y.is_finite() && rad.is_finite() && overlaps(&s, x, y, rad);
                 let r = s.cd().add_disk(x, y, rad, fixed).map(|_| ());
@@ -467,6 +481,9 @@ pub fn cd(data: &[u8]) {
                 Ok(())
             }
         };
+        if debug {
+            eprintln!("  -> {r:?}; def {:?}", s.cst.def());
+        }
         match r {
             Ok(()) => {}
             Err(Error::Invariant(Invariant::Overlap)) if forced_overlap => return,

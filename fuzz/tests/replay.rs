@@ -422,3 +422,87 @@ fn f9_envelope_at_tangent_points_is_finite() {
     }
     assert!(failures.is_empty(), "base row envelopes: {failures:?}");
 }
+
+/// Fuzz finding F10 (`cd` target, 4-minute run): `CdMut::add_disk` accepted any radius in
+/// (0, r_max]; a disk of radius 7e-299 has a mass r² that rounds to 0, an infinite inverse
+/// mass, and the next step made every position NaN (caught by the step's `validate::check_cd`
+/// as `Invariant(NonFinite)`). A bed definition with radii of 1e-200, which `BedDef` allows,
+/// did the same through CD deposition. Now `add_disk` takes radii in the bed's range only (and
+/// heights within `cd::state::height_bound`), and `CdDef::validate` refuses beds whose masses
+/// and inverse inertias are not normal numbers.
+#[test]
+fn f10_cd_disks_have_finite_masses() {
+    use kernel::cd::{Body, CdContact, Slot};
+    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+    let def = BedDef {
+        width: 3.0,
+        theta_c_deg: 90.0,
+        seed: 20,
+        ..BedDef::default()
+    };
+    let cd = CdDef {
+        alert_margin: 1.0,
+        ..CdDef::default()
+    };
+    let cap = def.base_count() + 8;
+    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; cap];
+    let mut contacts = vec![CdContact::ZERO; layout.contacts];
+    let mut slots = vec![Slot::ZERO; layout.contacts];
+    let bed = BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
+    let mut c = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )
+    .unwrap();
+    c.release().unwrap();
+    for (y, r) in [
+        (1.0, 6.880_540_782_103_386e-299),
+        (1.0, 0.499),
+        (1e91, 0.5),
+        (-1e9, 0.5),
+    ] {
+        assert_eq!(
+            c.add_disk(0.0, y, r, false),
+            Err(Error::InvalidArgument),
+            "y {y} r {r}"
+        );
+    }
+    // The smallest radius of the range, and a disk dropped from high up, are fine.
+    c.add_disk(1.5, 5.0, 0.5, false).unwrap();
+    c.add_disk(0.5, 300.0, 0.5, false).unwrap();
+    for _ in 0..20 {
+        c.step().unwrap();
+    }
+    let v = c.as_ref();
+    assert!(
+        v.bed()
+            .disks()
+            .iter()
+            .all(|d| d.x.is_finite() && d.y.is_finite())
+    );
+    assert_eq!(kernel::validate::check_cd(&v), Ok(()));
+    // Beds whose disks have no finite mass are refused as CD beds.
+    for r in [1e-200, 1e-160] {
+        let tiny = BedDef {
+            radius: r,
+            radius_max: r,
+            ..BedDef::default()
+        };
+        assert_eq!(tiny.validate(), Ok(()));
+        assert_eq!(
+            CdDef::default().validate(&tiny),
+            Err(Error::InvalidArgument),
+            "r {r}"
+        );
+    }
+}
