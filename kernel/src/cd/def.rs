@@ -43,6 +43,12 @@ pub enum SweepOrder {
     Shuffled,
 }
 
+/// Smallest relaxation ω [`SolverDef::relaxation`] accepts: with ω = 0.1 an impulse reaches
+/// 1 - 0.9^k of its local solution after k sweeps (95 % after 30), so contacts still close
+/// within a step; a smaller ω leaves them open for hundreds of sweeps and disks fall into each
+/// other (fuzz finding F11: ω = 1e-309 gave overlaps of half a diameter in one step).
+pub const RELAXATION_MIN: f64 = 0.1;
+
 /// Options of the non-linear Gauss–Seidel solver (design note §4, §5, §10).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverDef {
@@ -58,7 +64,7 @@ pub struct SolverDef {
     /// unconverged; the step is still applied.
     pub max_sweeps: u32,
     /// Relaxation ω: P <- ω P_local + (1 - ω) P_old, then projected on the law's admissible
-    /// set (default 1, in (0, 2)).
+    /// set (default 1, in [`RELAXATION_MIN`] = 0.1 ..< 2).
     pub relaxation: f64,
     /// Sweep order (default [`SweepOrder::Forward`]).
     pub order: SweepOrder,
@@ -240,7 +246,9 @@ impl CdDef {
                 && s.check_interval >= 1
                 && s.krylov_every >= 1,
         )?;
-        check(s.relaxation > 0.0 && s.relaxation < 2.0)?;
+        // ω below RELAXATION_MIN turns the contact law off in practice (ω = 1e-309 let disks
+        // fall through each other: fuzz finding F11).
+        check(s.relaxation >= RELAXATION_MIN && s.relaxation < 2.0)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
         check(t.max_steps >= 1 && t.relax_max_steps >= 1 && t.release_gap >= 0.0)?;
         // Masses m = density π r² and inverse inertias 2 / (m r²) of the smallest, largest and
@@ -339,6 +347,16 @@ mod tests {
             bad(|d| d.solver.relaxation = 2.0),
             Err(Error::InvalidArgument)
         );
+        // Fuzz finding F11: a vanishing relaxation turned the contact law off.
+        assert_eq!(
+            bad(|d| d.solver.relaxation = 1.390_692_381_579_297e-309),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(
+            bad(|d| d.solver.relaxation = 0.099),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(bad(|d| d.solver.relaxation = RELAXATION_MIN), Ok(()));
         assert_eq!(bad(|d| d.solver.max_factor = f64::INFINITY), Ok(()));
         assert_eq!(bad(|d| d.settle.steps = 0), Err(Error::InvalidArgument));
         assert_eq!(
