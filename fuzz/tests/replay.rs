@@ -506,3 +506,59 @@ fn f10_cd_disks_have_finite_masses() {
         );
     }
 }
+
+/// Fuzz finding F11 (`cd` target, second run): `SolverDef::relaxation` accepted any ω in
+/// (0, 2); with ω = 1.4e-309 every impulse stayed at its old value (zero), disks fell into each
+/// other by half a diameter in one step, and the step's `validate::check_cd` reported
+/// `Invariant(Overlap)`. ω below `cd::def::RELAXATION_MIN` = 0.1 is now `InvalidArgument`; at
+/// 0.1 the same scene deposits with every step's invariants holding.
+#[test]
+fn f11_vanishing_relaxation_is_refused() {
+    use kernel::cd::def::RELAXATION_MIN;
+    use kernel::cd::{Body, CdContact, Slot};
+    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+    let def = BedDef {
+        width: 3.0,
+        radius: 0.35,
+        radius_max: 0.6,
+        theta_c_deg: 76.5,
+        seed: 166,
+        ..BedDef::default()
+    };
+    let mut cd = CdDef {
+        gravity: 0.5,
+        ..CdDef::default()
+    };
+    cd.solver.max_sweeps = 300;
+    cd.solver.relaxation = 1.390_692_381_579_297e-309;
+    let cap = def.base_count() + 8;
+    assert_eq!(
+        CdLayout::for_def(&def, &cd, cap, 3 * cap + 64),
+        Err(Error::InvalidArgument)
+    );
+    cd.solver.relaxation = RELAXATION_MIN;
+    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; cap];
+    let mut contacts = vec![CdContact::ZERO; layout.contacts];
+    let mut slots = vec![Slot::ZERO; layout.contacts];
+    let mut bed =
+        BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
+    bed.deposit(1).unwrap();
+    let mut c = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )
+    .unwrap();
+    // Every step checks its invariants (the fuzz crate builds the kernel with `validate`).
+    c.deposit(4).unwrap();
+    assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()));
+}
