@@ -562,3 +562,18 @@ fn f11_vanishing_relaxation_is_refused() {
     c.deposit(4).unwrap();
     assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()));
 }
+
+/// Fuzz finding F12 (`cd` target, fourth run), **open**: a valid but far-from-paper definition
+/// (diameter 18.5 m, Δt = 0.3 s, so g Δt = 100 v_max and one step can move two disks 0.49 d
+/// into each other) with theta_c = 0 gives unconverged (stalled) steps whose overlap exceeds
+/// `validate::CD_OVERLAP_TOL`; the push-out (0.1 v_max) cannot recover it. The step's
+/// `check_cd` reports `Invariant(Overlap)`. Waiting for the solver work of issue 4 (a more
+/// robust solve of stalled steps) or a validated bound on the per-step travel; ignored until
+/// then so that the replay stays green. Input: `fuzz/known/cd/` (not replayed with the corpus).
+#[test]
+#[ignore = "open finding F12: overlap beyond tolerance after stalled steps of a coarse time step"]
+fn f12_coarse_step_overlap_is_open() {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("known/cd/f12-large-step-overlap");
+    granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
+}
