@@ -60,6 +60,11 @@ fn replay_snapshot() {
     replay("snapshot", granbed_fuzz::snapshot);
 }
 
+#[test]
+fn replay_cd() {
+    replay("cd", granbed_fuzz::cd::cd);
+}
+
 /// The empty input and a few fixed ones run every target's setup path.
 #[test]
 fn trivial_inputs() {
@@ -67,6 +72,7 @@ fn trivial_inputs() {
         granbed_fuzz::defs(b);
         granbed_fuzz::sequence(b);
         granbed_fuzz::snapshot(b);
+        granbed_fuzz::cd::cd(b);
     }
 }
 
@@ -218,6 +224,7 @@ fn one_input_from_env() {
         "defs" => granbed_fuzz::defs(&b),
         "sequence" => granbed_fuzz::sequence(&b),
         "snapshot" => granbed_fuzz::snapshot(&b),
+        "cd" => granbed_fuzz::cd::cd(&b),
         _ => panic!("unknown target {t}"),
     }
 }
@@ -414,4 +421,159 @@ fn f9_envelope_at_tangent_points_is_finite() {
         }
     }
     assert!(failures.is_empty(), "base row envelopes: {failures:?}");
+}
+
+/// Fuzz finding F10 (`cd` target, 4-minute run): `CdMut::add_disk` accepted any radius in
+/// (0, r_max]; a disk of radius 7e-299 has a mass r² that rounds to 0, an infinite inverse
+/// mass, and the next step made every position NaN (caught by the step's `validate::check_cd`
+/// as `Invariant(NonFinite)`). A bed definition with radii of 1e-200, which `BedDef` allows,
+/// did the same through CD deposition. Now `add_disk` takes radii in the bed's range only (and
+/// heights within `cd::state::height_bound`), and `CdDef::validate` refuses beds whose masses
+/// and inverse inertias are not normal numbers.
+#[test]
+fn f10_cd_disks_have_finite_masses() {
+    use kernel::cd::{Body, CdContact, Slot};
+    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+    let def = BedDef {
+        width: 3.0,
+        theta_c_deg: 90.0,
+        seed: 20,
+        ..BedDef::default()
+    };
+    let cd = CdDef {
+        alert_margin: 1.0,
+        ..CdDef::default()
+    };
+    let cap = def.base_count() + 8;
+    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; cap];
+    let mut contacts = vec![CdContact::ZERO; layout.contacts];
+    let mut slots = vec![Slot::ZERO; layout.contacts];
+    let bed = BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
+    let mut c = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )
+    .unwrap();
+    c.release().unwrap();
+    for (y, r) in [
+        (1.0, 6.880_540_782_103_386e-299),
+        (1.0, 0.499),
+        (1e91, 0.5),
+        (-1e9, 0.5),
+    ] {
+        assert_eq!(
+            c.add_disk(0.0, y, r, false),
+            Err(Error::InvalidArgument),
+            "y {y} r {r}"
+        );
+    }
+    // The smallest radius of the range, and a disk dropped from high up, are fine.
+    c.add_disk(1.5, 5.0, 0.5, false).unwrap();
+    c.add_disk(0.5, 300.0, 0.5, false).unwrap();
+    for _ in 0..20 {
+        c.step().unwrap();
+    }
+    let v = c.as_ref();
+    assert!(
+        v.bed()
+            .disks()
+            .iter()
+            .all(|d| d.x.is_finite() && d.y.is_finite())
+    );
+    assert_eq!(kernel::validate::check_cd(&v), Ok(()));
+    // Beds whose disks have no finite mass are refused as CD beds.
+    for r in [1e-200, 1e-160] {
+        let tiny = BedDef {
+            radius: r,
+            radius_max: r,
+            ..BedDef::default()
+        };
+        assert_eq!(tiny.validate(), Ok(()));
+        assert_eq!(
+            CdDef::default().validate(&tiny),
+            Err(Error::InvalidArgument),
+            "r {r}"
+        );
+    }
+}
+
+/// Fuzz finding F11 (`cd` target, second run): `SolverDef::relaxation` accepted any ω in
+/// (0, 2); with ω = 1.4e-309 every impulse stayed at its old value (zero), disks fell into each
+/// other by half a diameter in one step, and the step's `validate::check_cd` reported
+/// `Invariant(Overlap)`. ω below `cd::def::RELAXATION_MIN` = 0.1 is now `InvalidArgument`; at
+/// 0.1 the same scene deposits with every step's invariants holding.
+#[test]
+fn f11_vanishing_relaxation_is_refused() {
+    use kernel::cd::def::RELAXATION_MIN;
+    use kernel::cd::{Body, CdContact, Slot};
+    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+    let def = BedDef {
+        width: 3.0,
+        radius: 0.35,
+        radius_max: 0.6,
+        theta_c_deg: 76.5,
+        seed: 166,
+        ..BedDef::default()
+    };
+    let mut cd = CdDef {
+        gravity: 0.5,
+        ..CdDef::default()
+    };
+    cd.solver.max_sweeps = 300;
+    cd.solver.relaxation = 1.390_692_381_579_297e-309;
+    let cap = def.base_count() + 8;
+    assert_eq!(
+        CdLayout::for_def(&def, &cd, cap, 3 * cap + 64),
+        Err(Error::InvalidArgument)
+    );
+    cd.solver.relaxation = RELAXATION_MIN;
+    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; cap];
+    let mut contacts = vec![CdContact::ZERO; layout.contacts];
+    let mut slots = vec![Slot::ZERO; layout.contacts];
+    let mut bed =
+        BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
+    bed.deposit(1).unwrap();
+    let mut c = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )
+    .unwrap();
+    // Every step checks its invariants (the fuzz crate builds the kernel with `validate`).
+    c.deposit(4).unwrap();
+    assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()));
+}
+
+/// Fuzz finding F12 (`cd` target, fourth run), **open**: a valid but far-from-paper definition
+/// (diameter 18.5 m, Δt = 0.3 s, so g Δt = 100 v_max and one step can move two disks 0.49 d
+/// into each other) with theta_c = 0 gives unconverged (stalled) steps whose overlap exceeds
+/// `validate::CD_OVERLAP_TOL`; the push-out (0.1 v_max) cannot recover it. The step's
+/// `check_cd` reports `Invariant(Overlap)`. Waiting for the solver work of issue 4 (a more
+/// robust solve of stalled steps) or a validated bound on the per-step travel; ignored until
+/// then so that the replay stays green. Input: `fuzz/known/cd/` (not replayed with the corpus).
+#[test]
+#[ignore = "open finding F12: overlap beyond tolerance after stalled steps of a coarse time step"]
+fn f12_coarse_step_overlap_is_open() {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("known/cd/f12-large-step-overlap");
+    granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
 }

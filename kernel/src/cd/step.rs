@@ -144,7 +144,8 @@ pub(crate) fn inv_mass(density: f64, r: f64) -> (f64, f64) {
 impl<'a> CdMut<'a> {
     /// Advances the bed by one time step. On `Err(CapacityExceeded)` (more contacts within the
     /// alert distance than the contact capacity; see `CdState::contacts_needed`) nothing is
-    /// changed.
+    /// changed. With the feature `validate`, `validate::check_cd` runs after the step and an
+    /// `Err(Invariant(..))` names what broke (the step is applied).
     pub fn step(&mut self) -> Result<StepStats, Error> {
         self.sync_bodies();
         let n = match self.detect() {
@@ -162,6 +163,9 @@ impl<'a> CdMut<'a> {
         let mut stats = self.finish(n, sweeps, outcome, res, res_max);
         stats.krylov_iterations = kry;
         self.st.last = stats;
+        // Validation mode: every invariant after every step (the step stays applied).
+        #[cfg(feature = "validate")]
+        crate::validate::check_cd(&self.as_ref())?;
         Ok(stats)
     }
 
