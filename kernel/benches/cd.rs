@@ -12,6 +12,7 @@
 //! - `GRANBED_BENCH_TOL`: the tolerance of `deposit` (default 1e-4, the issue's);
 //! - `GRANBED_BENCH_STALL`, `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`,
 //!   `GRANBED_BENCH_KRYLOV_GROWTH`, `GRANBED_BENCH_CHECK`: override those `SolverDef` fields;
+//! - `GRANBED_BENCH_TOUCH`: `CdDef::touch` for `step` and `deposit` (default 1e-6);
 //! - `GRANBED_BENCH_REPS` (default 3).
 use granbed::cd::local::{Block, Law, Prepared, solve_prepared};
 use granbed::cd::{Body, CdContact, Slot};
@@ -186,7 +187,7 @@ fn bench_step(reps: usize) {
             seed: 1,
             ..BedDef::default()
         };
-        let cd = CdDef::default();
+        let cd = cd_from_env();
         let mut h = Heap::new(&def, &cd, n, n);
         let t = Instant::now();
         let r = h.cd().relax(&mut []).unwrap();
@@ -238,6 +239,18 @@ fn bench_step(reps: usize) {
             );
         }
     }
+}
+
+/// The default CD definition with `GRANBED_BENCH_TOUCH` (`CdDef::touch`) if set.
+fn cd_from_env() -> CdDef {
+    let mut cd = CdDef::default();
+    if let Some(v) = std::env::var("GRANBED_BENCH_TOUCH")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
+        cd.touch = v;
+    }
+    cd
 }
 
 /// Solver options at tolerance `tol`, overridden for experiments by `GRANBED_BENCH_STALL`,
@@ -350,7 +363,7 @@ fn bench_deposit(reps: usize) {
                     .and_then(|s| s.parse().ok())
                     .unwrap_or(1e-4),
             ),
-            ..CdDef::default()
+            ..cd_from_env()
         };
         let mut runs: Vec<DepositRun> = (0..reps.max(1))
             .map(|_| deposit_run(&def, &cd, n))

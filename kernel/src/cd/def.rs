@@ -171,6 +171,14 @@ pub struct CdDef {
     /// which the velocity errors a finite tolerance leaves accumulate as overlap (see
     /// `docs/cd.md`).
     pub push_out: f64,
+    /// Touch dead zone, relative to r_a + r_b (default 1e-6, finite, in [0, 1e-2]): a contact
+    /// whose predicted gap g has |g| <= touch (r_a + r_b) counts as closed (no gap term, target
+    /// u_n >= 0). A wider zone (1e-4) lets steps converge that otherwise have no exact solution
+    /// (a loaded contact closing a small gap without slipping while its disk sticks elsewhere;
+    /// `docs/cd.md` §5), at the price of contacts carrying load across gaps, and leaving
+    /// overlaps, of up to that size (the 1e-6 default matches the contact tolerance of
+    /// `metrics`).
+    pub touch: f64,
     /// Solver options.
     pub solver: SolverDef,
     /// Settling and release options.
@@ -190,6 +198,7 @@ impl Default for CdDef {
             rolling_radius: RollingRadius::Candidate,
             alert_margin: 0.02,
             push_out: 0.1,
+            touch: 1e-6,
             solver: SolverDef::default(),
             settle: SettleDef::default(),
         }
@@ -229,6 +238,7 @@ impl CdDef {
             self.density,
             self.alert_margin,
             self.push_out,
+            self.touch,
             s.tolerance,
             s.relaxation,
             t.speed,
@@ -239,7 +249,7 @@ impl CdDef {
         }
         check(self.diameter_m > 0.0 && self.gravity > 0.0 && self.dt > 0.0)?;
         check(self.v_max > 0.0 && self.density > 0.0 && self.alert_margin >= 0.0)?;
-        check(self.push_out >= 0.0)?;
+        check(self.push_out >= 0.0 && (0.0..=1e-2).contains(&self.touch))?;
         check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
         check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
         check(
@@ -276,6 +286,8 @@ pub(crate) struct Units {
     pub mass_mean: f64,
     /// Largest push-out speed of an overlap, d/s.
     pub push: f64,
+    /// Touch dead zone, relative to r_a + r_b (`CdDef::touch`).
+    pub touch: f64,
 }
 
 impl Units {
@@ -303,6 +315,7 @@ impl Units {
             mu_r,
             mass_mean,
             push: cd.push_out * vmax,
+            touch: cd.touch,
         }
     }
 }
@@ -346,6 +359,10 @@ mod tests {
             bad(|d| d.settle.release_gap = -1.0),
             Err(Error::InvalidArgument)
         );
+        assert_eq!(bad(|d| d.touch = -1e-9), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.touch = 0.1), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.touch = f64::NAN), Err(Error::NonFinite));
+        assert_eq!(bad(|d| d.touch = 1e-4), Ok(()));
         // A step so long that a disk crosses two diameters: refused.
         assert_eq!(bad(|d| d.dt = 0.05), Err(Error::InvalidArgument));
         // A bad bed definition is reported as such.

@@ -113,19 +113,14 @@ pub(crate) fn law_for(
     }
 }
 
-/// Relative gap below which a contact counts as touching: |g| <= TOUCH (r_a + r_b) gives no
-/// gap term (the contact is closed, its target is u_n = 0). Without this dead zone every
-/// resting contact would carry a round-off target g/h of either sign, which makes the
-/// sticking subproblem of a hyperstatic bed inconsistent (see `krylov`); 1e-6 matches the
-/// contact tolerance of `metrics`.
-pub(crate) const TOUCH: f64 = 1e-6;
-
 /// Gap term of q_n: an open contact may close within the step, not beyond (LMGC90 IQS); an
 /// overlap is pushed out within the step, at most at the push-out speed; a touching contact
-/// (|g| <= TOUCH (r_a + r_b)) has none.
+/// (|g| <= touch (r_a + r_b), `CdDef::touch`) has none. Without this dead zone every resting
+/// contact would carry a round-off target g/h of either sign, which makes the sticking
+/// subproblem of a hyperstatic bed inconsistent (see `krylov`).
 #[inline]
 pub(crate) fn qgap_for(u: &super::def::Units, gap: f64, rr: f64) -> f64 {
-    if gap.abs() <= TOUCH * rr {
+    if gap.abs() <= u.touch * rr {
         0.0
     } else if gap > 0.0 {
         gap / u.h
