@@ -179,6 +179,14 @@ pub struct CdDef {
     /// which the velocity errors a finite tolerance leaves accumulate as overlap (see
     /// `docs/cd.md`).
     pub push_out: f64,
+    /// Touch dead zone, relative to r_a + r_b (default 1e-6, finite, in [0, 1e-2]): a contact
+    /// whose predicted gap g has |g| <= touch (r_a + r_b) counts as closed (no gap term, target
+    /// u_n >= 0). A wider zone (1e-4) lets steps converge that otherwise have no exact solution
+    /// (a loaded contact closing a small gap without slipping while its disk sticks elsewhere;
+    /// `docs/cd.md` §5), at the price of contacts carrying load across gaps, and leaving
+    /// overlaps, of up to that size (the 1e-6 default matches the contact tolerance of
+    /// `metrics`).
+    pub touch: f64,
     /// Solver options.
     pub solver: SolverDef,
     /// Settling and release options.
@@ -198,6 +206,7 @@ impl Default for CdDef {
             rolling_radius: RollingRadius::Candidate,
             alert_margin: 0.02,
             push_out: 0.1,
+            touch: 1e-6,
             solver: SolverDef::default(),
             settle: SettleDef::default(),
         }
@@ -238,6 +247,7 @@ impl CdDef {
             self.density,
             self.alert_margin,
             self.push_out,
+            self.touch,
             s.tolerance,
             s.relaxation,
             t.speed,
@@ -248,7 +258,7 @@ impl CdDef {
         }
         check(self.diameter_m > 0.0 && self.gravity > 0.0 && self.dt > 0.0)?;
         check(self.v_max > 0.0 && self.density > 0.0 && self.alert_margin >= 0.0)?;
-        check(self.push_out >= 0.0)?;
+        check(self.push_out >= 0.0 && (0.0..=1e-2).contains(&self.touch))?;
         check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
         // Coulomb sliding (finite mu_s) is compiled only with the `sliding` feature.
         if cfg!(not(feature = "sliding")) && self.mu_s != f64::INFINITY {
@@ -299,6 +309,8 @@ pub(crate) struct Units {
     pub mass_mean: f64,
     /// Largest push-out speed of an overlap, d/s.
     pub push: f64,
+    /// Touch dead zone, relative to r_a + r_b (`CdDef::touch`).
+    pub touch: f64,
 }
 
 impl Units {
@@ -326,6 +338,7 @@ impl Units {
             mu_r,
             mass_mean,
             push: cd.push_out * vmax,
+            touch: cd.touch,
         }
     }
 }
@@ -396,6 +409,10 @@ mod tests {
             bad(|d| d.settle.release_gap = -1.0),
             Err(Error::InvalidArgument)
         );
+        assert_eq!(bad(|d| d.touch = -1e-9), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.touch = 0.1), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.touch = f64::NAN), Err(Error::NonFinite));
+        assert_eq!(bad(|d| d.touch = 1e-4), Ok(()));
         // A step so long that a disk crosses two diameters: refused.
         assert_eq!(bad(|d| d.dt = 0.05), Err(Error::InvalidArgument));
         // A bad bed definition is reported as such.
