@@ -1,23 +1,37 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-//! `granbed bed`: one bed written out for pictures.
+//! `granbed bed`: one bed written out for pictures, by any model (`--model ca|cd|ca-relax`).
 //!
-//! Two CSV files: the disks (`i,x,y,r,base`: index in deposition order, centre, radius, 1 for a
-//! fixed base disk) and the contacts (`i,j,nx,ny,theta_deg`: upper disk i resting on lower disk
-//! j, unit normal j -> i, its angle from the vertical; every contact with a deposited disk at
-//! the default tolerance 1e-6 of conventions.md). Periodic beds: x is in [0, width) and a
-//! contact across the seam joins disks near x = 0 and x = width.
+//! Three files:
+//! - the disks, CSV `i,x,y,r,base,vx,vy,w,contacts`: index (base disks first, then in
+//!   deposition order), centre, radius (diameters), 1 for a fixed base disk, velocity (d/s)
+//!   and angular velocity (rad/s; zero for CA), contact count (CA: geometric contacts,
+//!   conventions.md; CD: force-bearing contacts, normal force above
+//!   [`crate::cd::FORCE_BEARING`] mean disk weights);
+//! - the contacts, CSV `i,j,nx,ny,theta_deg,normal_force,tangential_force,torque,force_bearing`:
+//!   CA: every geometric contact with a deposited disk at the tolerance 1e-6 of
+//!   conventions.md, upper disk i resting on lower disk j, forces zero; CD: every disk-disk
+//!   contact of the last step (candidate i, antagonist j, `granbed::cd::CdRef::for_each_force`),
+//!   forces in mean disk weights (torque in weights × d), N >= 0, `force_bearing` 1 when N is
+//!   above the threshold. Unit normal j -> i and its angle from the vertical;
+//! - the same bed as legacy VTK ([`crate::vtk`]: disks as points with radius, contact count and
+//!   velocity; contacts as lines with normal force), for ParaView.
+//!
+//! Periodic beds: x is in [0, width) and a contact across the seam joins disks near x = 0 and
+//! x = width.
 
+use crate::cd::{CdArgs, FORCE_BEARING};
 use crate::error::CliError;
 use crate::heap::kernel_err;
-use crate::model::{Model, RunSpec};
+use crate::model::Model;
+use crate::paper::beds::{self, Method};
+use crate::paper::config::PictureSpec;
 use crate::theta::parse_theta;
 use clap::Parser;
-use granbed::metrics::{self, MetricsDef};
 use std::path::{Path, PathBuf};
 
 /// Flags of `granbed bed`.
 #[derive(Parser, Clone, Debug, PartialEq)]
-#[command(about = "Build one bed and write its disks and contacts as CSV")]
+#[command(about = "Build one bed and write its disks and contacts (CSV, VTK)")]
 pub struct BedArgs {
     /// Deposition model.
     #[arg(long, value_enum, default_value_t = Model::Ca)]
@@ -40,6 +54,12 @@ pub struct BedArgs {
     /// Contact file (default: the disk file's name with `_contacts` before the extension).
     #[arg(long, value_name = "PATH")]
     pub contacts: Option<PathBuf>,
+    /// VTK file (default: the disk file's name with the extension `.vtk`).
+    #[arg(long, value_name = "PATH")]
+    pub vtk: Option<PathBuf>,
+    /// Contact-dynamics parameters (models `cd` and `ca-relax`).
+    #[command(flatten)]
+    pub cd: CdArgs,
 }
 
 /// The default contact file next to `out`: `bed.csv` -> `bed_contacts.csv`.
@@ -64,71 +84,119 @@ fn create(p: &Path) -> Result<csv::Writer<std::fs::File>, CliError> {
 pub fn bed(a: &BedArgs) -> Result<(), CliError> {
     let particles =
         usize::try_from(a.particles).map_err(|_| CliError::usage("--particles too large"))?;
-    let spec = RunSpec {
-        model: a.model,
+    let spec = PictureSpec {
         theta_c: a.theta,
-        run: 0,
-        seed: a.seed,
-        width: a.width,
         particles,
+        width: a.width,
+        seed: a.seed,
     };
-    spec.def()
-        .validate()
+    let def = spec.def();
+    def.validate()
         .map_err(|e| kernel_err(&format!("--width {}", a.width), e))?;
-    let mut hb = crate::heap::HeapBed::new(&spec.def(), particles)?;
-    match a.model {
-        Model::Ca => hb.deposit(particles)?,
+    granbed::Layout::for_def(&def, def.base_count().saturating_add(particles))
+        .map_err(|e| kernel_err("--particles/--width", e))?;
+    let cd = a.cd.def();
+    if a.model.is_cd() {
+        a.cd.validate(&def)?;
+        crate::cd::layout(&def, &cd, particles)?;
     }
-    let b = hb.bed();
+    let pic = beds::build_with(Method::of(a.model), &spec, &cd)?;
     let cpath = a.contacts.clone().unwrap_or_else(|| contacts_path(&a.out));
+    let vpath = a.vtk.clone().unwrap_or_else(|| a.out.with_extension("vtk"));
     let werr = |e: csv::Error| CliError::runtime(format!("writing CSV: {e}"));
+    let f = |v: f64| format!("{v}");
 
     let mut w = create(&a.out)?;
-    w.write_record(["i", "x", "y", "r", "base"]).map_err(werr)?;
-    let nb = b.state().base_count();
-    for (i, d) in b.disks().iter().enumerate() {
+    w.write_record(["i", "x", "y", "r", "base", "vx", "vy", "w", "contacts"])
+        .map_err(werr)?;
+    for (i, d) in pic.disks.iter().enumerate() {
+        let v = pic.velocity[i];
         w.write_record([
             i.to_string(),
-            format!("{}", d.x),
-            format!("{}", d.y),
-            format!("{}", d.r),
-            ((i < nb) as u8).to_string(),
+            f(d.x),
+            f(d.y),
+            f(d.r),
+            ((i < pic.base_count) as u8).to_string(),
+            f(v[0]),
+            f(v[1]),
+            f(v[2]),
+            pic.contact_count[i].to_string(),
         ])
         .map_err(werr)?;
     }
     w.flush()
         .map_err(|e| CliError::runtime(format!("writing CSV: {e}")))?;
 
-    let tol = MetricsDef::default().contact_tol;
-    let mut rows = Vec::new();
-    metrics::for_each_contact(&b, tol, |c| rows.push(c));
     let mut w = create(&cpath)?;
-    w.write_record(["i", "j", "nx", "ny", "theta_deg"])
-        .map_err(werr)?;
-    for c in &rows {
+    w.write_record([
+        "i",
+        "j",
+        "nx",
+        "ny",
+        "theta_deg",
+        "normal_force",
+        "tangential_force",
+        "torque",
+        "force_bearing",
+    ])
+    .map_err(werr)?;
+    for c in &pic.contacts {
         w.write_record([
             c.i.to_string(),
             c.j.to_string(),
-            format!("{}", c.nx),
-            format!("{}", c.ny),
-            format!("{}", c.nx.atan2(c.ny).to_degrees()),
+            f(c.nx),
+            f(c.ny),
+            f(c.nx.atan2(c.ny).to_degrees()),
+            f(c.normal_force),
+            f(c.tangential_force),
+            f(c.torque),
+            (pic.has_forces && c.normal_force > FORCE_BEARING)
+                .then_some("1")
+                .unwrap_or("0")
+                .to_string(),
         ])
         .map_err(werr)?;
     }
     w.flush()
         .map_err(|e| CliError::runtime(format!("writing CSV: {e}")))?;
 
-    let m = metrics::measure(&b, &MetricsDef::default()).map_err(|e| kernel_err("metrics", e))?;
+    let vf = std::fs::File::create(&vpath)
+        .map_err(|e| CliError::runtime(format!("cannot create {}: {e}", vpath.display())))?;
+    crate::vtk::write_vtk(
+        std::io::BufWriter::new(vf),
+        &pic,
+        &format!(
+            "granbed {} bed theta_c {} particles {} width {} seed {}",
+            a.model.name(),
+            a.theta,
+            particles,
+            a.width,
+            a.seed
+        ),
+    )
+    .map_err(|e| CliError::runtime(format!("writing {}: {e}", vpath.display())))?;
+
+    let m = &pic.metrics;
     println!(
-        "{} disks ({} base) -> {}; {} contacts -> {}",
-        b.disks().len(),
-        nb,
+        "{} disks ({} base) -> {}; {} contacts -> {}; VTK -> {}",
+        pic.disks.len(),
+        pic.base_count,
         a.out.display(),
-        rows.len(),
-        cpath.display()
+        pic.contacts.len(),
+        cpath.display(),
+        vpath.display()
     );
+    let cd_note = if pic.has_forces {
+        format!(
+            " z_force {:.3} CD steps {} cap_hits {}",
+            pic.z_force, pic.steps, pic.cap_hits
+        )
+    } else {
+        String::new()
+    };
     println!(
-        "theta_c {} seed {}: rho {:.4} z {:.3} a {:.3} theta_f {:.2} h_mean {:.2} state_hash {:016x}",
+        "{} theta_c {} seed {}: rho {:.4} z {:.3} a {:.3} theta_f {:.2} h_mean {:.2}{cd_note} state_hash {:016x}",
+        a.model.name(),
         a.theta,
         a.seed,
         m.rho,
@@ -136,7 +204,7 @@ pub fn bed(a: &BedArgs) -> Result<(), CliError> {
         m.anisotropy,
         m.theta_f_deg,
         m.h_mean,
-        b.state_hash()
+        pic.state_hash
     );
     Ok(())
 }

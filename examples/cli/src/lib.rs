@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 //! The `granbed` command-line driver (std; the kernel it drives stays `no_std`).
 //!
-//! - `granbed sweep` ([`sweep`]): the critical-angle model over a list of theta_c, many runs
+//! - `granbed sweep` ([`sweep`]): a model ([`model`]: critical angle `ca`, contact-dynamics
+//!   deposition `cd`, CA relaxed by CD `ca-relax`) over a list of theta_c, many runs
 //!   each, spread over the cores; one CSV row per run and a table of means. Bare `granbed` or
 //!   `granbed sweep` runs the paper's Fig. 2 sweep (0..90 degrees in 5 degree steps, 30 runs of
 //!   1000 disks on a 32 d wide periodic bed).
-//! - `granbed bed` ([`bed`]): one bed's disks and contacts as CSV, for pictures.
+//! - `granbed bed` ([`bed`]): one bed's disks and contacts (with normal forces for the CD
+//!   models) as CSV and VTK, for pictures.
 //! - `granbed paper` ([`paper`]): the paper's whole study: sweeps of every model, figures
 //!   (SVG, PNG), the Fig. 5 beds as VTK ([`vtk`]) and `REPORT.md`; `--full`, `--resume`.
 //!
@@ -13,6 +15,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bed;
+pub mod cd;
 pub mod error;
 pub mod heap;
 pub mod model;

@@ -1,7 +1,20 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 //! Models the driver can run, and the row of results one run produces.
 //!
-//! Adding a model (the contact-dynamics `cd` and `ca-relax` will come this way):
+//! Three models: the critical-angle model `ca`, the contact-dynamics deposition `cd` of the
+//! same drop sequence, and `ca-relax` (a CA bed relaxed by contact dynamics); see
+//! [`crate::cd`] and docs/cd.md.
+//!
+//! Metrics of a CD bed are those of a CA bed (`granbed::metrics::measure`, default options:
+//! contacts counted geometrically with the same relative tolerance 1e-6), so `z`, `a`,
+//! `theta_f` and `p0..p7` of the models compare directly; the CD models add `z_force`, the
+//! coordination over force-bearing contacts (normal force above
+//! [`crate::cd::FORCE_BEARING`] = 1e-6 mean disk weights), which is what the paper's CD
+//! figures count. For a CD bed the `state_hash` column is the CD state hash
+//! (`CdRef::state_hash`: bed, bodies, contacts, counters), and the CA counters are those of
+//! the bed's CA depositions (all zero for `cd`, the CA bed's for `ca-relax`).
+//!
+//! Adding a model:
 //! 1. add a variant to [`Model`] (clap turns `CaRelax` into `--model ca-relax`) and its arm in
 //!    [`Model::name`];
 //! 2. list the columns only it reports in [`Model::extra_columns`] (for the CD models:
@@ -13,9 +26,11 @@
 //! The CSV header and records, the summary table and the thread-independence tests then work
 //! unchanged.
 
+use crate::cd::{self, Built, FORCE_BEARING, Protocol};
 use crate::error::CliError;
 use crate::heap::{HeapBed, kernel_err};
 use granbed::BedDef;
+use granbed::cd::CdDef;
 use granbed::metrics::{self, Metrics, MetricsDef};
 use std::time::Instant;
 
@@ -24,13 +39,47 @@ use std::time::Instant;
 pub enum Model {
     /// The critical-angle model (paper Sec. II.A, conventions.md): `granbed::BedMut::deposit`.
     Ca,
+    /// Contact-dynamics deposition of the same drop sequence (paper Sec. IV.A):
+    /// `granbed::cd::CdMut::deposit`.
+    Cd,
+    /// The CA bed of the same seed, relaxed by contact dynamics (paper Sec. IV.A):
+    /// `granbed::cd::CdMut::relax`.
+    CaRelax,
 }
+
+/// The columns of both CD models: the run's `granbed::cd::RunSummary` (the first six: steps,
+/// mean Gauss-Seidel sweeps per step, largest relative residual E, largest overlap in
+/// diameters, steps that stopped unconverged, disks released that hit the settle cap), then
+/// the force-bearing coordination and contact count ([`crate::cd::force_z`]), the largest
+/// per-contact residual (units of g dt), the largest contact count of a step and the CD
+/// counters' speed clamps.
+pub const CD_COLUMNS: [&str; 11] = [
+    "steps",
+    "sweeps_mean",
+    "residual_max",
+    "penetration_max",
+    "unconverged_steps",
+    "settle_cap_hits",
+    "z_force",
+    "contacts_force",
+    "residual_contact_max",
+    "contacts_max",
+    "speed_clamps",
+];
+
+/// The columns `ca-relax` adds after [`CD_COLUMNS`] (`granbed::cd::RelaxSummary`): the solid
+/// fraction of the CA bed before the relaxation, the change `rho - rho_before`, the mean and
+/// the largest displacement of the deposited disks (diameters), and 1 if the bed settled
+/// (0: stopped at the step cap).
+pub const RELAX_COLUMNS: [&str; 5] = ["rho_before", "drho", "disp_mean", "disp_max", "settled"];
 
 impl Model {
     /// The name written in the `model` column (the same as on the command line).
     pub fn name(self) -> &'static str {
         match self {
             Model::Ca => "ca",
+            Model::Cd => "cd",
+            Model::CaRelax => "ca-relax",
         }
     }
 
@@ -38,6 +87,8 @@ impl Model {
     pub fn extra_columns(self) -> &'static [&'static str] {
         match self {
             Model::Ca => &[],
+            Model::Cd => &CD_COLUMNS,
+            Model::CaRelax => &EXTRA_RELAX,
         }
     }
 
@@ -45,7 +96,14 @@ impl Model {
     pub fn run(self, spec: &RunSpec) -> Result<Row, CliError> {
         match self {
             Model::Ca => run_ca(spec),
+            Model::Cd => run_cd(spec, Protocol::Deposit),
+            Model::CaRelax => run_cd(spec, Protocol::Relax),
         }
+    }
+
+    /// Whether the model is a contact-dynamics one (has forces, velocities, CD columns).
+    pub fn is_cd(self) -> bool {
+        self != Model::Ca
     }
 
     /// The CSV header of this model's rows.
@@ -58,6 +116,20 @@ impl Model {
             .collect()
     }
 }
+
+const EXTRA_RELAX: [&str; 16] = {
+    let mut a = [""; 16];
+    let mut i = 0;
+    while i < CD_COLUMNS.len() {
+        a[i] = CD_COLUMNS[i];
+        i += 1;
+    }
+    while i < 16 {
+        a[i] = RELAX_COLUMNS[i - CD_COLUMNS.len()];
+        i += 1;
+    }
+    a
+};
 
 /// Everything that defines one run (one bed). `seed` is the kernel seed of this bed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -74,6 +146,8 @@ pub struct RunSpec {
     pub width: f64,
     /// Disks deposited above the base.
     pub particles: usize,
+    /// Contact-dynamics parameters (used by the CD models only; `CdDef::default()` otherwise).
+    pub cd: CdDef,
 }
 
 impl RunSpec {
@@ -222,6 +296,48 @@ pub fn run_ca(spec: &RunSpec) -> Result<Row, CliError> {
         metrics,
         state_hash,
         extra: Vec::new(),
+        wall_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// One contact-dynamics bed (`cd` or `ca-relax`): build it by `protocol`, measure it like a CA
+/// bed, count its force-bearing contacts, hash the CD state.
+pub fn run_cd(spec: &RunSpec, protocol: Protocol) -> Result<Row, CliError> {
+    let t0 = Instant::now();
+    let def = spec.def();
+    let (hb, built) = cd::build(protocol, &def, &spec.cd, spec.particles, &mut [])?;
+    let v = hb.view();
+    let metrics =
+        metrics::measure(&v.bed(), &MetricsDef::default()).map_err(|e| kernel_err("metrics", e))?;
+    let (contacts_force, z_force) = cd::force_z(&v, FORCE_BEARING);
+    let s = built.run();
+    let mut extra = vec![
+        s.steps as f64,
+        s.sweeps_mean,
+        s.residual_max,
+        s.penetration_max,
+        s.unconverged_steps as f64,
+        built.cap_hits() as f64,
+        z_force,
+        contacts_force as f64,
+        s.residual_contact_max,
+        s.contacts_max as f64,
+        v.state().counters().speed_clamps as f64,
+    ];
+    if let Built::Relax(r) = built {
+        extra.extend([
+            r.rho_before,
+            metrics.rho - r.rho_before,
+            r.disp_mean,
+            r.disp_max,
+            r.settled as f64,
+        ]);
+    }
+    Ok(Row {
+        spec: *spec,
+        metrics,
+        state_hash: v.state_hash(),
+        extra,
         wall_s: t0.elapsed().as_secs_f64(),
     })
 }

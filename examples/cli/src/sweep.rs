@@ -14,6 +14,7 @@
 //! so the CSV is written in a fixed order, sorted by theta_c and then by run, and is the same
 //! for every thread count except the `wall_s` column.
 
+use crate::cd::CdArgs;
 use crate::error::CliError;
 use crate::heap::kernel_err;
 use crate::model::{Model, Row, RunSpec};
@@ -53,6 +54,9 @@ pub struct SweepArgs {
     /// Worker threads (default: every core). Results do not depend on it.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     pub threads: Option<u32>,
+    /// Contact-dynamics parameters (models `cd` and `ca-relax`).
+    #[command(flatten)]
+    pub cd: CdArgs,
 }
 
 impl Default for SweepArgs {
@@ -81,6 +85,8 @@ pub struct SweepConfig {
     pub csv: Option<PathBuf>,
     /// Worker threads (None: every core).
     pub threads: Option<usize>,
+    /// Contact-dynamics parameters (used by the CD models).
+    pub cd: granbed::cd::CdDef,
 }
 
 /// The kernel seed of run `k` of a sweep with base seed `base` (the same at every angle).
@@ -113,11 +119,18 @@ impl SweepConfig {
             seed: a.seed,
             csv: a.csv.clone(),
             threads: a.threads.map(|t| t as usize),
+            cd: a.cd.def(),
         };
         for spec in [cfg.spec(0, 0), cfg.spec(cfg.thetas.len() - 1, 0)] {
             let def = spec.def();
             def.validate()
                 .map_err(|e| kernel_err(&format!("--width {}", a.width), e))?;
+            if cfg.model.is_cd() {
+                a.cd.validate(&def)?;
+            }
+            if cfg.model.is_cd() {
+                crate::cd::layout(&def, &cfg.cd, particles)?;
+            }
             granbed::Layout::for_def(&def, def.base_count().saturating_add(particles))
                 .map_err(|e| kernel_err("--particles/--width", e))?;
         }
@@ -133,6 +146,7 @@ impl SweepConfig {
             seed: run_seed(self.seed, k),
             width: self.width,
             particles: self.particles,
+            cd: self.cd,
         }
     }
 
@@ -235,6 +249,8 @@ pub struct Summary {
     pub a: Stat,
     /// Principal fabric direction, degrees.
     pub theta_f: Stat,
+    /// Coordination over force-bearing contacts (CD models; `n = 0` for CA).
+    pub z_force: Stat,
 }
 
 /// Means and standard errors per angle, in the order of `thetas`.
@@ -251,6 +267,15 @@ pub fn summarize(thetas: &[f64], rows: &[Row]) -> Vec<Summary> {
                 z: st(|r| r.metrics.z),
                 a: st(|r| r.metrics.anisotropy),
                 theta_f: st(|r| r.metrics.theta_f_deg),
+                z_force: Stat::of(at.iter().filter_map(|r| {
+                    let i = r
+                        .spec
+                        .model
+                        .extra_columns()
+                        .iter()
+                        .position(|c| *c == "z_force")?;
+                    r.extra.get(i).copied()
+                })),
             }
         })
         .collect()
@@ -269,10 +294,21 @@ pub fn write_table<W: Write>(mut w: W, cfg: &SweepConfig, s: &[Summary]) -> std:
         run_seed(cfg.seed, cfg.runs - 1),
         cfg.seed
     )?;
+    let cd = cfg.model.is_cd();
     writeln!(
         w,
-        "{:>8} {:>5} {:>17} {:>15} {:>15} {:>15}",
-        "theta_c", "runs", "rho", "z", "a", "theta_f"
+        "{:>8} {:>5} {:>17} {:>15} {:>15} {:>15}{}",
+        "theta_c",
+        "runs",
+        "rho",
+        "z",
+        "a",
+        "theta_f",
+        if cd {
+            format!(" {:>15}", "z_force")
+        } else {
+            String::new()
+        }
     )?;
     let cell = |st: &Stat, p: usize, wd: usize| {
         let se = if st.se.is_finite() {
@@ -290,9 +326,14 @@ pub fn write_table<W: Write>(mut w: W, cfg: &SweepConfig, s: &[Summary]) -> std:
         } else {
             String::new()
         };
+        let zf = if cd {
+            format!(" {}", cell(&x.z_force, 3, 15))
+        } else {
+            String::new()
+        };
         writeln!(
             w,
-            "{:>8} {:>5} {} {} {} {}{note}",
+            "{:>8} {:>5} {} {} {} {}{zf}{note}",
             x.theta_c,
             x.runs,
             cell(&x.rho, 4, 17),

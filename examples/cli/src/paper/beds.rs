@@ -10,8 +10,8 @@
 //! constant width. Periodic beds: disks and lines crossing the seam are drawn at both sides and
 //! clipped to [0, L].
 
-use super::cdbed::{HeapCd, is_disk};
 use super::config::PictureSpec;
+use crate::cd::{self as cdm, HeapCd, Protocol, is_disk};
 use crate::error::CliError;
 use crate::heap::{HeapBed, kernel_err};
 use granbed::cd::CdDef;
@@ -79,6 +79,10 @@ pub struct PicContact {
     pub ny: f64,
     /// Normal force in units of one disk's weight (0 for a model without forces).
     pub normal_force: f64,
+    /// Tangential force on i along t = (-ny, nx), disk weights (0 without forces).
+    pub tangential_force: f64,
+    /// Contact torque on i, disk weights × d (0 without forces).
+    pub torque: f64,
 }
 
 /// A bed with everything the pictures and the VTK file show.
@@ -110,10 +114,15 @@ pub struct BedPicture {
     pub cap_hits: u64,
     /// Wall seconds to build it.
     pub wall_s: f64,
+    /// The state hash: `BedRef::state_hash` for CA, `CdRef::state_hash` for CD (the
+    /// `state_hash` column of `granbed sweep` for the same bed).
+    pub state_hash: u64,
+    /// Coordination over force-bearing contacts ([`crate::cd::force_z`]; NaN for CA).
+    pub z_force: f64,
 }
 
 /// A contact carries force when its normal force exceeds this many disk weights.
-pub const FORCE_BEARING: f64 = 1e-6;
+pub use crate::cd::FORCE_BEARING;
 
 fn counts(disks: usize, contacts: &[PicContact], threshold: Option<f64>) -> Vec<u32> {
     let mut q = vec![0u32; disks];
@@ -137,30 +146,47 @@ fn geometric(bed: &granbed::BedRef<'_>) -> Vec<PicContact> {
             nx: c.nx,
             ny: c.ny,
             normal_force: 0.0,
+            tangential_force: 0.0,
+            torque: 0.0,
         })
     });
     v
 }
 
-fn cd_bed(method: Method, def: &BedDef, n: usize) -> Result<(HeapCd, u64, u64), CliError> {
-    let cd = CdDef::default();
-    match method {
-        Method::Ca => Err(CliError::runtime("not a CD method")),
-        Method::CaRelax => {
-            let mut hb = HeapCd::new(def, &cd, n, n)?;
-            let s = hb.with_mut(|c| c.relax(&mut []))?;
-            Ok((hb, s.run.steps, (s.settled == 0) as u64))
-        }
-        Method::Cd => {
-            let mut hb = HeapCd::new(def, &cd, n, 0)?;
-            let s = hb.with_mut(|c| c.deposit(n))?;
-            Ok((hb, s.steps, s.settle_cap_hits))
+fn cd_bed(
+    method: Method,
+    def: &BedDef,
+    cd: &CdDef,
+    n: usize,
+) -> Result<(HeapCd, u64, u64), CliError> {
+    let protocol = match method {
+        Method::Ca => return Err(CliError::runtime("not a CD method")),
+        Method::CaRelax => Protocol::Relax,
+        Method::Cd => Protocol::Deposit,
+    };
+    let (hb, built) = cdm::build(protocol, def, cd, n, &mut [])?;
+    Ok((hb, built.run().steps, built.cap_hits()))
+}
+
+impl Method {
+    /// The picture method of a CLI model.
+    pub fn of(model: crate::model::Model) -> Method {
+        use crate::model::Model;
+        match model {
+            Model::Ca => Method::Ca,
+            Model::Cd => Method::Cd,
+            Model::CaRelax => Method::CaRelax,
         }
     }
 }
 
-/// Builds the bed of `spec` by `method`.
+/// Builds the bed of `spec` by `method` with the default CD parameters.
 pub fn build(method: Method, spec: &PictureSpec) -> Result<BedPicture, CliError> {
+    build_with(method, spec, &CdDef::default())
+}
+
+/// Builds the bed of `spec` by `method`; the CD methods use `cd`.
+pub fn build_with(method: Method, spec: &PictureSpec, cd: &CdDef) -> Result<BedPicture, CliError> {
     let t0 = Instant::now();
     let def = spec.def();
     let n = spec.particles;
@@ -185,9 +211,11 @@ pub fn build(method: Method, spec: &PictureSpec) -> Result<BedPicture, CliError>
             steps: 0,
             cap_hits: 0,
             wall_s: t0.elapsed().as_secs_f64(),
+            state_hash: b.state_hash(),
+            z_force: f64::NAN,
         });
     }
-    let (hb, steps, cap_hits) = cd_bed(method, &def, n)?;
+    let (hb, steps, cap_hits) = cd_bed(method, &def, cd, n)?;
     let v = hb.view();
     let b = v.bed();
     let metrics =
@@ -201,6 +229,8 @@ pub fn build(method: Method, spec: &PictureSpec) -> Result<BedPicture, CliError>
                 nx: f.nx,
                 ny: f.ny,
                 normal_force: f.normal,
+                tangential_force: f.tangential,
+                torque: f.torque,
             });
         }
     });
@@ -219,6 +249,8 @@ pub fn build(method: Method, spec: &PictureSpec) -> Result<BedPicture, CliError>
         steps,
         cap_hits,
         wall_s: t0.elapsed().as_secs_f64(),
+        state_hash: v.state_hash(),
+        z_force: cdm::force_z(&v, FORCE_BEARING).1,
     })
 }
 
@@ -255,7 +287,7 @@ pub fn angle_histogram(
         hb.deposit(spec.particles)?;
         h.geometric_n = metrics::angle_histogram(&hb.bed(), tol, &mut h.geometric);
     } else {
-        let (hb, _, _) = cd_bed(method, &def, spec.particles)?;
+        let (hb, _, _) = cd_bed(method, &def, &CdDef::default(), spec.particles)?;
         h.geometric_n = metrics::angle_histogram(&hb.bed(), tol, &mut h.geometric);
         h.force = vec![0u64; bins];
         let w = 180.0 / bins as f64;

@@ -65,6 +65,7 @@ impl Experiment {
                     seed: run_seed(self.seed, k),
                     width: self.width,
                     particles: self.particles,
+                    cd: granbed::cd::CdDef::default(),
                 })
             })
             .collect()
@@ -109,6 +110,7 @@ impl PictureSpec {
             seed: self.seed,
             width: self.width,
             particles: self.particles,
+            cd: granbed::cd::CdDef::default(),
         }
     }
 }

@@ -11,7 +11,6 @@
 
 pub mod analysis;
 pub mod beds;
-pub mod cdbed;
 pub mod config;
 pub mod figures;
 pub mod plot;
