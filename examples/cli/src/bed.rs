@@ -96,8 +96,9 @@ pub fn bed(a: &BedArgs) -> Result<(), CliError> {
     granbed::Layout::for_def(&def, def.base_count().saturating_add(particles))
         .map_err(|e| kernel_err("--particles/--width", e))?;
     let cd = a.cd.def();
+    // Always, so that a bad CD flag is an error even when the model does not use it.
+    a.cd.validate(&def)?;
     if a.model.is_cd() {
-        a.cd.validate(&def)?;
         crate::cd::layout(&def, &cd, particles)?;
     }
     let pic = beds::build_with(Method::of(a.model), &spec, &cd)?;

@@ -125,9 +125,8 @@ impl SweepConfig {
             let def = spec.def();
             def.validate()
                 .map_err(|e| kernel_err(&format!("--width {}", a.width), e))?;
-            if cfg.model.is_cd() {
-                a.cd.validate(&def)?;
-            }
+            // Always, so that a bad CD flag is an error even when the model does not use it.
+            a.cd.validate(&def)?;
             if cfg.model.is_cd() {
                 crate::cd::layout(&def, &cfg.cd, particles)?;
             }

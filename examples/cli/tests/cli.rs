@@ -204,17 +204,23 @@ fn bed_writes_disks_and_contacts() {
     );
     let disks = std::fs::read_to_string(&p).unwrap();
     let mut l = disks.lines();
-    assert_eq!(l.next(), Some("i,x,y,r,base"));
+    assert_eq!(l.next(), Some("i,x,y,r,base,vx,vy,w,contacts"));
     let d: Vec<Vec<f64>> = l
         .map(|s| s.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     assert_eq!(d.len(), 32 + 120);
     assert_eq!(d.iter().filter(|r| r[4] == 1.0).count(), 32);
     assert!(d.iter().all(|r| r[1] >= 0.0 && r[1] < 32.0 && r[3] == 0.5));
+    // CA disks are at rest.
+    assert!(d.iter().all(|r| r[5] == 0.0 && r[6] == 0.0 && r[7] == 0.0));
     let c = std::fs::read_to_string(tmp("bed40_contacts.csv")).unwrap();
     let mut l = c.lines();
-    assert_eq!(l.next(), Some("i,j,nx,ny,theta_deg"));
+    assert_eq!(
+        l.next(),
+        Some("i,j,nx,ny,theta_deg,normal_force,tangential_force,torque,force_bearing")
+    );
     let mut n = 0;
+    let mut q = vec![0.0; d.len()];
     for s in l {
         let v: Vec<f64> = s.split(',').map(|v| v.parse().unwrap()).collect();
         let (i, j) = (v[0] as usize, v[1] as usize);
@@ -224,10 +230,21 @@ fn bed_writes_disks_and_contacts() {
             (v[2].hypot(v[3]) - 1.0).abs() < 1e-12 && v[4].abs() <= 90.0,
             "{s}"
         );
+        // No forces in the CA model.
+        assert_eq!(&v[5..], [0.0, 0.0, 0.0, 0.0], "{s}");
+        q[i] += 1.0;
+        q[j] += 1.0;
         n += 1;
     }
     // Every deposited disk touches at least one other (it came to rest on something).
     assert!(n >= 120, "{n} contacts");
+    // The contact column counts the geometric contacts of every disk.
+    assert!(d.iter().zip(&q).all(|(r, q)| r[8] == *q));
+    // The VTK file has the same disks and contacts.
+    let vtk = std::fs::read_to_string(p.with_extension("vtk")).unwrap();
+    assert!(vtk.starts_with("# vtk DataFile Version 3.0\n"));
+    assert!(vtk.contains(&format!("POINTS {} double\n", 32 + 120)));
+    assert!(vtk.contains(&format!("LINES {n} {}\n", 3 * n)));
     // The printed state hash is the one the sweep reports for the same seed and angle.
     let stdout = String::from_utf8_lossy(&out.stdout);
     let sp = tmp("bed40_sweep.csv");

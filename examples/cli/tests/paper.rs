@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-//! `granbed paper` on the tiny study (3 angles × 2 runs × 60 disks): every output file is
+//! `granbed paper` on the tiny study (CA: 3 angles × 2 runs × 60 disks; CD, CA relaxed by CD and CA at their size: 3 × 2 × 40): every output file is
 //! well formed (SVG parsed back, PNG decoded, VTK and CSV parsed back and counted against the
 //! beds they describe), `--resume` after an interruption gives exactly the uninterrupted rows,
 //! a folder of another study is refused, and the regime estimate finds known crossings.
@@ -233,6 +233,38 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
         recs.iter().map(|x| x[2].to_string()).collect::<Vec<_>>(),
         vec!["0", "45", "90"]
     );
+    // The CD sweeps: CD deposition, CA relaxed by CD, and the CA sweep of their size.
+    assert_eq!(
+        cfg.experiments
+            .iter()
+            .map(|e| e.tag.as_str())
+            .collect::<Vec<_>>(),
+        ["ca", "cd", "ca-relax", "ca-n40"]
+    );
+    for (tag, model) in [
+        ("cd", Model::Cd),
+        ("ca-relax", Model::CaRelax),
+        ("ca-n40", Model::Ca),
+    ] {
+        let (h, rows) = rows_without_wall(&out.join(format!("runs_{tag}.csv")));
+        assert_eq!(h, model.header(), "{tag}");
+        assert_eq!(rows.len(), 3 * 2, "{tag}");
+        let col = |c: &str| h.iter().filter(|x| *x != "wall_s").position(|x| x == c);
+        for r in &rows {
+            assert_eq!(r[0], model.name());
+            assert_eq!(r[col("particles").unwrap()], "40");
+            if model.is_cd() {
+                for c in ["steps", "sweeps_mean", "z_force", "penetration_max"] {
+                    let v: f64 = r[col(c).unwrap()].parse().unwrap();
+                    assert!(v.is_finite() && v >= 0.0, "{tag} {c} = {v}");
+                }
+            }
+        }
+        let mut r = csv::Reader::from_path(out.join(format!("means_{tag}.csv"))).unwrap();
+        let mh: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(mh, means_header(model), "{tag}");
+        assert_eq!(r.records().count(), 3, "{tag}");
+    }
     let mut r = csv::Reader::from_path(out.join("regimes.csv")).unwrap();
     assert_eq!(r.headers().unwrap().len(), 9);
     assert_eq!(r.records().count(), 3 * cfg.experiments.len());
@@ -315,9 +347,23 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
         "largest Δρ",
         "z at ρ = 0.8",
         "a at θc = 90°",
+        // The CD rows.
+        "| ρ at θc ≈ 50°, CD (θc = 45°) | 0.6 | 0.",
+        "| ρ at θc = 0°, CD (ρ_max) and ρ(CD) − ρ(CA) |",
+        "| ρ at θc = 90°, CD (ρ_min) and ρ(CD) − ρ(CA) |",
+        "| θc of the largest Δρ = ρ(CD) − ρ(CA) | ≈ 50° | ",
+        "| θc of the largest Δρ = ρ(CA relaxed by CD) − ρ(CA) |",
+        "| CD solver over the 6 CD beds |",
+        "| CD relaxation raises ρ of the CA bed",
+        "| z_force at ρ = 0.8, CD",
+        "| z at θc = 90°, CD, force-bearing contacts (z_force) | close to 2 (chains) | ",
+        "| regime boundary (a)/(b): P3 overtakes P2, CD |",
+        "| CD | 3 angles, 0..90° | 2 | 40 |",
+        "| CA relaxed by CD | 3 angles, 0..90° | 2 | 40 |",
     ] {
         assert!(rep.contains(s), "report lacks '{s}'");
     }
+    assert!(!rep.contains("CD not available"), "{rep}");
     for t in TRANSITIONS {
         assert!(rep.contains(t.label()), "report lacks {}", t.label());
     }
@@ -334,14 +380,22 @@ fn resume_after_an_interruption_yields_exactly_the_uninterrupted_rows() {
     let a = fresh("resume-a");
     ok(&tiny(&a, &[]));
     let (_, want) = rows_without_wall(&a.join("runs_ca.csv"));
+    let (_, want_cd) = rows_without_wall(&a.join("runs_cd.csv"));
+    let (_, want_relax) = rows_without_wall(&a.join("runs_ca-relax.csv"));
 
-    // A folder interrupted mid-row: header, two complete rows and half of the third.
+    // A folder interrupted mid-row: header, two complete rows and half of the third, of the
+    // CA and of the CD sweep; the other sweeps not started.
     let b = fresh("resume-b");
     std::fs::create_dir_all(&b).unwrap();
-    let text = std::fs::read_to_string(a.join("runs_ca.csv")).unwrap();
-    let ends: Vec<usize> = text.match_indices('\n').map(|(i, _)| i + 1).collect();
-    let cut = ends[2] + (ends[3] - ends[2]) / 2;
-    std::fs::write(b.join("runs_ca.csv"), &text[..cut]).unwrap();
+    let cut_copy = |name: &str| {
+        let text = std::fs::read_to_string(a.join(name)).unwrap();
+        let ends: Vec<usize> = text.match_indices('\n').map(|(i, _)| i + 1).collect();
+        let cut = ends[2] + (ends[3] - ends[2]) / 2;
+        std::fs::write(b.join(name), &text[..cut]).unwrap();
+        text[..cut].to_string()
+    };
+    let cut_ca = cut_copy("runs_ca.csv");
+    cut_copy("runs_cd.csv");
 
     // Without --resume the folder is refused (usage error, nothing touched).
     let o = tiny(&b, &[]);
@@ -349,17 +403,23 @@ fn resume_after_an_interruption_yields_exactly_the_uninterrupted_rows() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
     assert_eq!(
         std::fs::read_to_string(b.join("runs_ca.csv")).unwrap(),
-        &text[..cut]
+        cut_ca
     );
 
     let o = tiny(&b, &["--resume"]);
     ok(&o);
     let msg = String::from_utf8_lossy(&o.stdout);
-    assert!(msg.contains("4 beds run"), "{msg}");
-    assert!(msg.contains("2 skipped"), "{msg}");
-    assert!(msg.contains("dropped a cut last row"), "{msg}");
+    // 4 experiments of 6 beds; 2 rows kept in each of the two cut files.
+    assert!(msg.contains("20 beds run"), "{msg}");
+    assert!(msg.contains("4 skipped"), "{msg}");
+    assert_eq!(msg.matches("dropped a cut last row").count(), 2, "{msg}");
     let (_, got) = rows_without_wall(&b.join("runs_ca.csv"));
     assert_eq!(got, want);
+    assert_eq!(rows_without_wall(&b.join("runs_cd.csv")).1, want_cd);
+    assert_eq!(
+        rows_without_wall(&b.join("runs_ca-relax.csv")).1,
+        want_relax
+    );
     // Sorted by (theta_c, run) once complete: the files are identical but for wall_s.
     let strip = |p: &Path| {
         let mut r = csv::Reader::from_path(p).unwrap();

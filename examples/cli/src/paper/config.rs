@@ -167,12 +167,16 @@ pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
     match (name, size) {
         ("ca", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
         ("ca", Size::Default | Size::Full) => Some((grid(1.0), 30, 1000)),
-        ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
+        ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, CD_TINY_DISKS)),
         ("cd" | "ca-relax", Size::Default) => Some((grid(10.0), 2, CD_DEFAULT_DISKS)),
         ("cd" | "ca-relax", Size::Full) => Some((spread(40), 10, 1000)),
         _ => None,
     }
 }
+
+/// Disks per bed of the tiny CD sweeps (the tests; a CD bed of 60 disks at theta_c = 0 costs
+/// seconds, of 40 a fraction of one).
+pub const CD_TINY_DISKS: usize = 40;
 
 /// Disks per bed of the default CD sweeps.
 pub const CD_DEFAULT_DISKS: usize = 250;

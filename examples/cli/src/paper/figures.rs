@@ -139,6 +139,44 @@ fn vs_rho(
         .collect()
 }
 
+/// The force-bearing coordination `z_force` of every CD sweep (the paper's CD z), against
+/// theta_c (`vs_rho = false`) or rho, as extra series next to the geometric z.
+fn z_force_series(a: &Analysis, vs_rho: bool) -> Vec<Series> {
+    a.methods
+        .iter()
+        .filter(|d| d.exp.is_main() && d.model().is_cd())
+        .filter_map(|d| {
+            let mut pts: Vec<(f64, f64, f64, f64)> = d
+                .means
+                .iter()
+                .filter_map(|m| {
+                    let s = super::report::extra(d, m, "z_force")?;
+                    Some(if vs_rho {
+                        (m.rho.mean, s.mean, m.rho.se, s.se)
+                    } else {
+                        (m.theta_c, s.mean, f64::NAN, s.se)
+                    })
+                })
+                .collect();
+            if pts.is_empty() {
+                return None;
+            }
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            Some(Series {
+                name: format!("{}: force-bearing contacts", a.label_of(d)),
+                color: if d.model() == Model::Cd {
+                    colors::PURPLE
+                } else {
+                    colors::GREY
+                },
+                marker: Marker::Triangle,
+                pts,
+                line: true,
+            })
+        })
+        .collect()
+}
+
 /// The regime marks of every model, and the regime letters of the first.
 fn regime_marks(a: &Analysis, y: (f64, f64)) -> (Vec<VMark>, Vec<Label>) {
     let mut marks = Vec::new();
@@ -229,13 +267,24 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         )
     };
     let miss = missing(&["cd"]);
+    let zf_theta = z_force_series(a, false);
+    let zf_range = |r: (f64, f64), s: &[Series]| {
+        s.iter()
+            .flat_map(|x| x.pts.iter().map(|p| p.1))
+            .filter(|v| v.is_finite())
+            .fold(r, |(lo, hi), v| (lo.min(v - 0.1), hi.max(v + 0.1)))
+    };
+    let mut zs = vs_theta(a, &ms, z);
+    zs.extend(zf_theta.iter().cloned());
     let c = XyChart {
-        title: format!("Fig. 7: coordination number vs θc{miss}"),
+        title: format!(
+            "Fig. 7: coordination number vs θc (geometric contacts; CD also force-bearing){miss}"
+        ),
         xlabel: "θc (degrees)".into(),
         ylabel: "z".into(),
         x: THETA_AXIS,
-        y: all_y(&z),
-        series: vs_theta(a, &ms, z),
+        y: zf_range(all_y(&z), &zf_theta),
+        series: zs,
         hlines: vec![(4.0, "z = 4".into())],
         ..Default::default()
     };
@@ -337,12 +386,15 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             legend_upper_left: false,
         }
     };
-    let (y0, y1) = all_y(&z);
+    let zf_rho = z_force_series(a, true);
+    let (y0, y1) = zf_range(all_y(&z), &zf_rho);
+    let mut zs = vs_rho(a, &ms, z);
+    zs.extend(zf_rho);
     let c = xy_rho(
-        format!("Fig. 11: coordination number vs ρ{miss}"),
+        format!("Fig. 11: coordination number vs ρ (geometric; CD also force-bearing){miss}"),
         "z",
         (y0, y1 + 0.15 * (y1 - y0)),
-        vs_rho(a, &ms, z),
+        zs,
         vec![(4.0, "z = 4".into())],
     );
     let mut c = c;

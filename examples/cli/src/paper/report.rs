@@ -11,7 +11,7 @@
 use super::analysis::{Analysis, CD_MISSING, MethodData, label};
 use super::config::Size;
 use super::regimes::{self, TRANSITIONS};
-use super::stats::{Estimate, Point, arg_extreme, interp, points};
+use super::stats::{Estimate, Point, ThetaMean, arg_extreme, interp, points};
 use crate::sweep::Stat;
 use std::fmt::Write as _;
 
@@ -67,6 +67,35 @@ fn delta(v: f64, se: f64, paper: f64, d: usize) -> String {
 /// `s` followed by ". " (nothing if `s` is empty).
 fn dot(s: String) -> String {
     if s.is_empty() { s } else { s + ". " }
+}
+
+/// The per-angle statistic of the model-specific column `col` (e.g. `z_force`, `drho`).
+pub fn extra<'a>(d: &MethodData, m: &'a ThetaMean, col: &str) -> Option<&'a Stat> {
+    let i = d.model().extra_columns().iter().position(|c| *c == col)?;
+    m.extra.get(i)
+}
+
+/// Linear interpolation of the per-angle means of `y` at `rho = x0` (means sorted by mean rho;
+/// the first bracketing pair from below), with the standard error of the interpolated value
+/// from the two means' standard errors (independent runs at different angles):
+/// se² = (1 - w)² se₀² + w² se₁².
+pub fn interp_se(pts: &[(f64, Stat)], x0: f64) -> Option<(f64, f64)> {
+    let mut v: Vec<&(f64, Stat)> = pts
+        .iter()
+        .filter(|p| p.0.is_finite() && p.1.mean.is_finite())
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.windows(2).find_map(|w| {
+        let (x0l, a) = (w[0].0, &w[0].1);
+        let (x1, b) = (w[1].0, &w[1].1);
+        if !(x0l <= x0 && x0 <= x1) || x1 <= x0l {
+            return None;
+        }
+        let t = (x0 - x0l) / (x1 - x0l);
+        let y = a.mean + t * (b.mean - a.mean);
+        let se = ((1.0 - t).powi(2) * a.se.powi(2) + t.powi(2) * b.se.powi(2)).sqrt();
+        Some((y, se))
+    })
 }
 
 const MODEL_MD: &str = "docs/model.md (\"Findings against the paper\")";
@@ -179,6 +208,8 @@ pub fn report(a: &Analysis, wall: &str) -> String {
         }
         _ => lines.push(missing("ρ at θc ≈ 50°, CD", "0.6")),
     }
+    cd_limits(&mut lines, ca_cd, cd);
+    relax_rows(&mut lines, relax);
     // Delta rho of CD and CA-relax against CA.
     for (name, other) in [("CD", cd), ("CA relaxed by CD", relax)] {
         let (Some(ca), Some(o)) = (other.and_then(|o| a.ca_for(o)), other) else {
@@ -291,6 +322,42 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             ));
             lines.push(missing("largest mean z of CD packings", "z > 4 only in CA"));
         }
+    }
+    if let Some(d) = cd {
+        if let Some((m, zf)) = d.at(90.0).and_then(|m| Some((m, extra(d, m, "z_force")?))) {
+            lines.push(Line {
+                what: "z at θc = 90°, CD, force-bearing contacts (z_force)".into(),
+                paper: "close to 2 (chains)".into(),
+                measured: st(zf, 3),
+                comment: format!(
+                    "geometric z {}: the paper's CD z counts force-bearing contacts (N > {:e} \
+                     disk weights here)",
+                    st(&m.z, 3),
+                    crate::cd::FORCE_BEARING
+                ),
+            });
+        }
+        let pts: Vec<(f64, Stat)> = d
+            .means
+            .iter()
+            .filter_map(|m| Some((m.rho.mean, *extra(d, m, "z_force")?)))
+            .collect();
+        let (measured, comment) = match interp_se(&pts, 0.8) {
+            Some((v, se)) => (pm(v, se, 3), delta(v, se, 4.0, 3)),
+            None => (
+                "not reached".into(),
+                format!(
+                    "no CD angle on both sides of ρ = 0.8 (densest CD mean ρ {:.3})",
+                    d.means.iter().map(|m| m.rho.mean).fold(f64::NAN, f64::max)
+                ),
+            ),
+        };
+        lines.push(Line {
+            what: "z_force at ρ = 0.8, CD (force-bearing, interpolated)".into(),
+            paper: "≈ 4".into(),
+            measured,
+            comment,
+        });
     }
     for (name, d) in [("CA", ca), ("CD", cd)] {
         let Some(d) = d else {
@@ -769,4 +836,138 @@ pub fn regime_rows(d: &MethodData) -> Vec<Vec<String>> {
             ]
         })
         .collect()
+}
+
+/// The CD limits θc = 0 and 90 against CA of the same size, and the solver's record.
+fn cd_limits(lines: &mut Vec<Line>, ca: Option<&MethodData>, cd: Option<&MethodData>) {
+    let (Some(ca), Some(cd)) = (ca, cd) else {
+        return;
+    };
+    for (t, paper, why) in [
+        (
+            90.0,
+            "Δρ negligible for θc > 80° (ρ_min as CA)",
+            "At θc = 90° a disk sticks where it lands in both methods.",
+        ),
+        (
+            0.0,
+            "below the CA crystal: \"a dynamic method requires an exceptionally high precision \
+             to reach a perfect triangular packing\"",
+            "The paper's CD ρ at θc = 0 lies below CA's ρ_max.",
+        ),
+    ] {
+        let (Some(x), Some(y)) = (ca.at(t), cd.at(t)) else {
+            continue;
+        };
+        let se = (x.rho.se.powi(2) + y.rho.se.powi(2)).sqrt();
+        lines.push(Line {
+            what: format!(
+                "ρ at θc = {t}°, CD ({}) and ρ(CD) − ρ(CA)",
+                if t == 0.0 { "ρ_max" } else { "ρ_min" }
+            ),
+            paper: paper.into(),
+            measured: format!(
+                "{}; Δρ = {}",
+                st(&y.rho, 4),
+                pm(y.rho.mean - x.rho.mean, se, 4)
+            ),
+            comment: why.into(),
+        });
+    }
+    let tot = |col: &str| -> f64 {
+        cd.groups
+            .iter()
+            .flatten()
+            .map(|r| {
+                cd.model()
+                    .extra_columns()
+                    .iter()
+                    .position(|c| *c == col)
+                    .and_then(|i| r.extra.get(i).copied())
+                    .unwrap_or(f64::NAN)
+            })
+            .filter(|v| v.is_finite())
+            .fold(0.0, |a, b| a + b)
+    };
+    let mx = |col: &str| -> f64 {
+        cd.groups
+            .iter()
+            .flatten()
+            .filter_map(|r| {
+                let i = cd.model().extra_columns().iter().position(|c| *c == col)?;
+                r.extra.get(i).copied()
+            })
+            .fold(f64::NAN, f64::max)
+    };
+    let beds = cd.groups.iter().map(|g| g.len()).sum::<usize>();
+    lines.push(Line {
+        what: format!("CD solver over the {beds} CD beds"),
+        paper: "hard contacts; converged steps (not quantified)".into(),
+        measured: format!(
+            "{:.0} steps, {:.0} unconverged, {:.0} settle-cap hits, largest overlap {:.2e} d",
+            tot("steps"),
+            tot("unconverged_steps"),
+            tot("settle_cap_hits"),
+            mx("penetration_max")
+        ),
+        comment: "per bed in runs_cd.csv (`unconverged_steps`, `settle_cap_hits`, \
+                  `penetration_max`); unconverged steps are applied with the best iterate \
+                  (docs/cd.md)"
+            .into(),
+    });
+}
+
+/// The relaxation of the CA beds: the change of ρ and the displacements.
+fn relax_rows(lines: &mut Vec<Line>, relax: Option<&MethodData>) {
+    let Some(d) = relax else {
+        return;
+    };
+    let dr: Vec<(f64, Stat)> = d
+        .means
+        .iter()
+        .filter_map(|m| Some((m.theta_c, *extra(d, m, "drho")?)))
+        .collect();
+    let up = dr
+        .iter()
+        .filter(|(_, s)| s.mean > 2.0 * s.se.max(0.0) && s.mean > 0.0)
+        .count();
+    let inner = dr.iter().filter(|(t, _)| *t > 0.0 && *t < 90.0).count();
+    let up_inner = dr
+        .iter()
+        .filter(|(t, s)| *t > 0.0 && *t < 90.0 && s.mean > 2.0 * s.se.max(0.0) && s.mean > 0.0)
+        .count();
+    lines.push(Line {
+        what: "CD relaxation raises ρ of the CA bed (Δρ = ρ after − ρ before > 2 σ)".into(),
+        paper: "unstable \"for nearly all values of the critical angle\"".into(),
+        measured: format!(
+            "at {up} of {} angles ({up_inner} of the {inner} with 0 < θc < 90°)",
+            dr.len()
+        ),
+        comment: String::new(),
+    });
+    if let Some((t, s)) = dr
+        .iter()
+        .filter(|(_, s)| s.mean.is_finite())
+        .max_by(|a, b| a.1.mean.total_cmp(&b.1.mean))
+    {
+        let disp = d
+            .at(*t)
+            .and_then(|m| Some((extra(d, m, "disp_mean")?, extra(d, m, "disp_max")?)));
+        lines.push(Line {
+            what: "largest mean Δρ of the relaxation, and where".into(),
+            paper: "(a) → (b) smaller than (a) → (c) (Fig. 5)".into(),
+            measured: format!(
+                "Δρ = {} at θc = {t}° (θc grid){}",
+                st(s, 4),
+                disp.map_or(String::new(), |(m, x)| format!(
+                    "; displacement mean {} d, largest {} d",
+                    st(m, 3),
+                    st(x, 3)
+                ))
+            ),
+            comment: "compare with Δρ(CD − CA) above: the rearrangements of a relaxation are \
+                      hindered in the bulk (the paper's Sec. IV.A)"
+                .into(),
+        });
+    }
 }
