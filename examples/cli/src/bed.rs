@@ -151,10 +151,7 @@ pub fn bed(a: &BedArgs) -> Result<(), CliError> {
             f(c.normal_force),
             f(c.tangential_force),
             f(c.torque),
-            (pic.has_forces && c.normal_force > FORCE_BEARING)
-                .then_some("1")
-                .unwrap_or("0")
-                .to_string(),
+            ((pic.has_forces && c.normal_force > FORCE_BEARING) as u8).to_string(),
         ])
         .map_err(werr)?;
     }

@@ -348,7 +348,8 @@ fn tiny_study_writes_well_formed_figures_tables_beds_and_report() {
         "z at ρ = 0.8",
         "a at θc = 90°",
         // The CD rows.
-        "| ρ at θc ≈ 50°, CD (θc = 45°) | 0.6 | 0.",
+        // (The tiny beds are often too thin for a density band: rho may be n/a.)
+        "| ρ at θc ≈ 50°, CD (θc = 45°) | 0.6 | ",
         "| ρ at θc = 0°, CD (ρ_max) and ρ(CD) − ρ(CA) |",
         "| ρ at θc = 90°, CD (ρ_min) and ρ(CD) − ρ(CA) |",
         "| θc of the largest Δρ = ρ(CD) − ρ(CA) | ≈ 50° | ",

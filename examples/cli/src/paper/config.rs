@@ -159,16 +159,22 @@ pub fn spread(n: usize) -> Vec<f64> {
 /// (`ca`, `cd`, `ca-relax`: `Model::name`) at `size`; `None` for a model the study does not
 /// run. Keyed by name, so the CD models plug in as soon as the CLI has them.
 ///
-/// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default fits the
-/// ten minutes: 10 angles, 2 runs of 250 disks (a CD deposition costs about N^2 to N^2.5:
-/// 6.5 s for 200 disks at theta_c = 40, 31 s at theta_c = 0, 112 s for 500 disks at 40;
-/// docs/paper.md).
+/// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default
+/// ([`CD_DEFAULT_ANGLE_STEP`], [`CD_DEFAULT_RUNS`], [`CD_DEFAULT_DISKS`]) fits the ten minutes
+/// on two cores with the solver of this build: one CD deposition of 150 disks costs 1.6 s
+/// (theta_c = 90) to 30 s (theta_c = 10) of CPU, 13 s on average over the 10 angles, a
+/// relaxation of the 150-disk CA bed up to 14 s (docs/paper.md, "Wall time"). Raise the
+/// three constants when the solver gets faster.
 pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
     match (name, size) {
         ("ca", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
         ("ca", Size::Default | Size::Full) => Some((grid(1.0), 30, 1000)),
         ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, CD_TINY_DISKS)),
-        ("cd" | "ca-relax", Size::Default) => Some((grid(10.0), 2, CD_DEFAULT_DISKS)),
+        ("cd" | "ca-relax", Size::Default) => Some((
+            grid(CD_DEFAULT_ANGLE_STEP),
+            CD_DEFAULT_RUNS,
+            CD_DEFAULT_DISKS,
+        )),
         ("cd" | "ca-relax", Size::Full) => Some((spread(40), 10, 1000)),
         _ => None,
     }
@@ -178,8 +184,14 @@ pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
 /// seconds, of 40 a fraction of one).
 pub const CD_TINY_DISKS: usize = 40;
 
-/// Disks per bed of the default CD sweeps.
-pub const CD_DEFAULT_DISKS: usize = 250;
+/// Disks per bed of the default CD sweeps (the CD cost grows about as N^3, docs/paper.md).
+pub const CD_DEFAULT_DISKS: usize = 150;
+
+/// Runs per angle of the default CD sweeps.
+pub const CD_DEFAULT_RUNS: u32 = 3;
+
+/// Angle step of the default CD sweeps, degrees (0, 10, ..., 90: 10 angles).
+pub const CD_DEFAULT_ANGLE_STEP: f64 = 10.0;
 
 /// The sweep of `model` at `size`, with base seed `seed`; `None` if the model is not part of
 /// the study.
@@ -315,7 +327,7 @@ mod tests {
         assert_eq!((t.len(), runs, n), (40, 10, 1000));
         assert_eq!(sizes("ca-relax", Size::Full), sizes("cd", Size::Full));
         let (t, runs, n) = sizes("cd", Size::Default).unwrap();
-        assert_eq!((t.len(), runs, n), (10, 2, CD_DEFAULT_DISKS));
+        assert_eq!((t.len(), runs, n), (10, CD_DEFAULT_RUNS, CD_DEFAULT_DISKS));
         assert_eq!(sizes("other", Size::Full), None);
     }
 

@@ -3,7 +3,7 @@
 //! row as soon as it is done.
 //!
 //! The runs of every experiment go into one rayon pool, the most expensive first (estimated by
-//! [`relative_cost`] × disks), each its own task, so the two cores stay busy to the end. Each
+//! [`bed_cost`]), each its own task, so the two cores stay busy to the end. Each
 //! finished row is appended to its model's file under a lock (one `write_all`, then flush):
 //! killing the process at any moment leaves complete rows plus at most one cut line, which the
 //! next `--resume` drops ([`super::store`]).
@@ -18,14 +18,31 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Rough cost of one disk of `model` relative to one CA disk, for the progress bar's ETA and
-/// the order of the runs (not for any result).
-pub fn relative_cost(model: Model) -> f64 {
-    // A CA disk: ~4 us; a CD disk of a 250-disk bed: ~0.1 s (docs/paper.md).
-    match model.name() {
-        "ca" => 1.0,
-        _ => 2.5e4,
-    }
+/// Measured CPU seconds of one 150-disk CD deposition (width 32, seed 1, default `CdDef`) at
+/// theta_c = 0, 10, ..., 90 (docs/paper.md, "Wall time").
+pub const CD_COST_150: [f64; 10] = [25.0, 30.3, 26.7, 16.4, 5.8, 8.2, 4.0, 5.4, 5.1, 1.6];
+
+/// Measured CPU seconds of one CD relaxation of the 150-disk CA bed (the same conditions) at
+/// theta_c = 0, 10, ..., 90: 0 at both ends (the CA bed is already stable), up to 28 s.
+pub const RELAX_COST_150: [f64; 10] = [0.0, 4.5, 14.0, 4.4, 12.0, 28.2, 24.7, 14.4, 8.3, 0.0];
+
+/// Estimated seconds of one bed (for the progress bar's ETA and the order of the runs, never
+/// for a result): CA 5 us per disk; CD and CA relaxed by CD the measured [`CD_COST_150`],
+/// [`RELAX_COST_150`] interpolated in theta_c and scaled as N^3 (the growth of a CD deposition
+/// measured from 125 to 500 disks), at least 1 ms.
+pub fn bed_cost(spec: &RunSpec) -> f64 {
+    let n = spec.particles as f64;
+    let ca = 5e-6 * n;
+    let table = match spec.model {
+        Model::Ca => return ca,
+        Model::Cd => &CD_COST_150,
+        Model::CaRelax => &RELAX_COST_150,
+    };
+    let x = (spec.theta_c / 10.0).clamp(0.0, 9.0);
+    let i = (x.floor() as usize).min(8);
+    let t = x - i as f64;
+    let at150 = table[i] + t * (table[i + 1] - table[i]);
+    ca + (at150 * (n / 150.0).powi(3)).max(1e-3)
 }
 
 /// The per-run CSV of the experiment tagged `tag` in `out`.
@@ -79,7 +96,7 @@ pub fn run_study(
         );
         stores.push(Mutex::new(store));
     }
-    let cost = |s: &RunSpec| relative_cost(s.model) * s.particles as f64;
+    let cost = bed_cost;
     // Most expensive first; ties in study order (stable sort).
     todo.sort_by(|a, b| cost(&b.1).total_cmp(&cost(&a.1)));
     let total_cost: f64 = todo.iter().map(|(_, s)| cost(s)).sum();
