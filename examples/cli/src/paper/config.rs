@@ -190,6 +190,14 @@ pub const CD_DEFAULT_DISKS: usize = 150;
 /// Runs per angle of the default CD sweeps.
 pub const CD_DEFAULT_RUNS: u32 = 3;
 
+/// Width of the default CD sweeps' beds, diameters. Not the paper's 32: 150 disks on 32 base
+/// disks are under five disks per column, and at the loose angles (theta_c >= 40) the top
+/// envelope dips so deep that the density band [d, h_min - d] is empty (rho undefined) in
+/// most runs; on 16 base disks the same 150 disks stand about twice as high. The size-matched
+/// CA sweep (`ca-n150`) has the same width, so each CD model is compared with CA beds of its
+/// own size and width.
+pub const CD_DEFAULT_WIDTH: f64 = 16.0;
+
 /// Angle step of the default CD sweeps, degrees (0, 10, ..., 90: 10 angles).
 pub const CD_DEFAULT_ANGLE_STEP: f64 = 10.0;
 
@@ -203,7 +211,11 @@ pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
         thetas,
         runs,
         particles,
-        width: if size == Size::Tiny { TINY_WIDTH } else { 32.0 },
+        width: match size {
+            Size::Tiny => TINY_WIDTH,
+            Size::Default if model.is_cd() => CD_DEFAULT_WIDTH,
+            _ => 32.0,
+        },
         seed,
     })
 }
@@ -221,8 +233,10 @@ impl StudyConfig {
         if let Some(ca) = main_ca {
             let mut extra: Vec<Experiment> = Vec::new();
             for e in experiments.iter().filter(|e| e.model != Model::Ca) {
-                let same =
-                    e.particles == ca.particles && e.thetas == ca.thetas && e.runs <= ca.runs;
+                let same = e.particles == ca.particles
+                    && e.width == ca.width
+                    && e.thetas == ca.thetas
+                    && e.runs <= ca.runs;
                 let tag = format!("ca-n{}", e.particles);
                 if !same && !extra.iter().any(|x| x.tag == tag) {
                     extra.push(Experiment {
@@ -329,6 +343,23 @@ mod tests {
         let (t, runs, n) = sizes("cd", Size::Default).unwrap();
         assert_eq!((t.len(), runs, n), (10, CD_DEFAULT_RUNS, CD_DEFAULT_DISKS));
         assert_eq!(sizes("other", Size::Full), None);
+    }
+
+    #[test]
+    fn default_cd_sweeps_and_their_ca_companion() {
+        let c = StudyConfig::new(Size::Default, 1);
+        let tags: Vec<&str> = c.experiments.iter().map(|e| e.tag.as_str()).collect();
+        assert_eq!(tags, ["ca", "cd", "ca-relax", "ca-n150"]);
+        for e in &c.experiments[1..] {
+            assert_eq!(
+                (e.thetas.len(), e.runs, e.particles, e.width),
+                (10, CD_DEFAULT_RUNS, CD_DEFAULT_DISKS, CD_DEFAULT_WIDTH)
+            );
+        }
+        assert_eq!(c.experiments[0].width, 32.0);
+        // --full: every sweep on the paper's 32 base disks, no companion needed.
+        let f = StudyConfig::new(Size::Full, 1);
+        assert!(f.experiments.iter().all(|e| e.width == 32.0));
     }
 
     #[test]
