@@ -160,11 +160,12 @@ pub fn spread(n: usize) -> Vec<f64> {
 /// run. Keyed by name, so the CD models plug in as soon as the CLI has them.
 ///
 /// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default
-/// ([`CD_DEFAULT_ANGLE_STEP`], [`CD_DEFAULT_RUNS`], [`CD_DEFAULT_DISKS`]) fits the ten minutes
-/// on two cores with the solver of this build: one CD deposition of 150 disks costs 1.6 s
-/// (theta_c = 90) to 30 s (theta_c = 10) of CPU, 13 s on average over the 10 angles, a
-/// relaxation of the 150-disk CA bed up to 14 s (docs/paper.md, "Wall time"). Raise the
-/// three constants when the solver gets faster.
+/// ([`CD_DEFAULT_ANGLE_STEP`], [`CD_DEFAULT_RUNS`], [`CD_DEFAULT_DISKS`], on
+/// [`CD_DEFAULT_WIDTH`]) is sized for the ten minutes on two cores with the solver of this
+/// build: one CD deposition of 150 disks on width 32 costs 1.6 s (theta_c = 90) to 30 s
+/// (theta_c = 10) of CPU, 13 s on average over the 10 angles, a relaxation of the 150-disk CA
+/// bed up to 28 s, and width 16 up to 5 times more at the loose angles (docs/paper.md,
+/// "Wall time"). Raise the constants when the solver gets faster.
 pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
     match (name, size) {
         ("ca", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
@@ -188,7 +189,7 @@ pub const CD_TINY_DISKS: usize = 40;
 pub const CD_DEFAULT_DISKS: usize = 150;
 
 /// Runs per angle of the default CD sweeps.
-pub const CD_DEFAULT_RUNS: u32 = 3;
+pub const CD_DEFAULT_RUNS: u32 = 2;
 
 /// Width of the default CD sweeps' beds, diameters. Not the paper's 32: 150 disks on 32 base
 /// disks are under five disks per column, and at the loose angles (theta_c >= 40) the top
