@@ -65,6 +65,7 @@ impl Experiment {
                     seed: run_seed(self.seed, k),
                     width: self.width,
                     particles: self.particles,
+                    cd: granbed::cd::CdDef::default(),
                 })
             })
             .collect()
@@ -109,6 +110,7 @@ impl PictureSpec {
             seed: self.seed,
             width: self.width,
             particles: self.particles,
+            cd: granbed::cd::CdDef::default(),
         }
     }
 }
@@ -157,23 +159,48 @@ pub fn spread(n: usize) -> Vec<f64> {
 /// (`ca`, `cd`, `ca-relax`: `Model::name`) at `size`; `None` for a model the study does not
 /// run. Keyed by name, so the CD models plug in as soon as the CLI has them.
 ///
-/// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default fits the
-/// ten minutes: 10 angles, 2 runs of 250 disks (a CD deposition costs about N^2 to N^2.5:
-/// 6.5 s for 200 disks at theta_c = 40, 31 s at theta_c = 0, 112 s for 500 disks at 40;
-/// docs/paper.md).
+/// CD sizes: the paper's (40 angles, 10 runs of 1000 disks) with `--full`; the default
+/// ([`CD_DEFAULT_ANGLE_STEP`], [`CD_DEFAULT_RUNS`], [`CD_DEFAULT_DISKS`], on
+/// [`CD_DEFAULT_WIDTH`]) is sized for the ten minutes on two cores with the solver of this
+/// build: one CD deposition of 150 disks on width 32 costs 1.6 s (theta_c = 90) to 30 s
+/// (theta_c = 10) of CPU, 13 s on average over the 10 angles, a relaxation of the 150-disk CA
+/// bed up to 28 s, and width 16 up to 5 times more at the loose angles (docs/paper.md,
+/// "Wall time"). Raise the constants when the solver gets faster.
 pub fn sizes(name: &str, size: Size) -> Option<(Vec<f64>, u32, usize)> {
     match (name, size) {
         ("ca", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
         ("ca", Size::Default | Size::Full) => Some((grid(1.0), 30, 1000)),
-        ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, 60)),
-        ("cd" | "ca-relax", Size::Default) => Some((grid(10.0), 2, CD_DEFAULT_DISKS)),
+        ("cd" | "ca-relax", Size::Tiny) => Some((vec![0.0, 45.0, 90.0], 2, CD_TINY_DISKS)),
+        ("cd" | "ca-relax", Size::Default) => Some((
+            grid(CD_DEFAULT_ANGLE_STEP),
+            CD_DEFAULT_RUNS,
+            CD_DEFAULT_DISKS,
+        )),
         ("cd" | "ca-relax", Size::Full) => Some((spread(40), 10, 1000)),
         _ => None,
     }
 }
 
-/// Disks per bed of the default CD sweeps.
-pub const CD_DEFAULT_DISKS: usize = 250;
+/// Disks per bed of the tiny CD sweeps (the tests; a CD bed of 60 disks at theta_c = 0 costs
+/// seconds, of 40 a fraction of one).
+pub const CD_TINY_DISKS: usize = 40;
+
+/// Disks per bed of the default CD sweeps (the CD cost grows about as N^3, docs/paper.md).
+pub const CD_DEFAULT_DISKS: usize = 150;
+
+/// Runs per angle of the default CD sweeps.
+pub const CD_DEFAULT_RUNS: u32 = 2;
+
+/// Width of the default CD sweeps' beds, diameters. Not the paper's 32: 150 disks on 32 base
+/// disks are under five disks per column, and at the loose angles (theta_c >= 40) the top
+/// envelope dips so deep that the density band [d, h_min - d] is empty (rho undefined) in
+/// most runs; on 16 base disks the same 150 disks stand about twice as high. The size-matched
+/// CA sweep (`ca-n150`) has the same width, so each CD model is compared with CA beds of its
+/// own size and width.
+pub const CD_DEFAULT_WIDTH: f64 = 16.0;
+
+/// Angle step of the default CD sweeps, degrees (0, 10, ..., 90: 10 angles).
+pub const CD_DEFAULT_ANGLE_STEP: f64 = 10.0;
 
 /// The sweep of `model` at `size`, with base seed `seed`; `None` if the model is not part of
 /// the study.
@@ -185,7 +212,11 @@ pub fn experiment(model: Model, size: Size, seed: u64) -> Option<Experiment> {
         thetas,
         runs,
         particles,
-        width: if size == Size::Tiny { TINY_WIDTH } else { 32.0 },
+        width: match size {
+            Size::Tiny => TINY_WIDTH,
+            Size::Default if model.is_cd() => CD_DEFAULT_WIDTH,
+            _ => 32.0,
+        },
         seed,
     })
 }
@@ -203,8 +234,10 @@ impl StudyConfig {
         if let Some(ca) = main_ca {
             let mut extra: Vec<Experiment> = Vec::new();
             for e in experiments.iter().filter(|e| e.model != Model::Ca) {
-                let same =
-                    e.particles == ca.particles && e.thetas == ca.thetas && e.runs <= ca.runs;
+                let same = e.particles == ca.particles
+                    && e.width == ca.width
+                    && e.thetas == ca.thetas
+                    && e.runs <= ca.runs;
                 let tag = format!("ca-n{}", e.particles);
                 if !same && !extra.iter().any(|x| x.tag == tag) {
                     extra.push(Experiment {
@@ -309,8 +342,25 @@ mod tests {
         assert_eq!((t.len(), runs, n), (40, 10, 1000));
         assert_eq!(sizes("ca-relax", Size::Full), sizes("cd", Size::Full));
         let (t, runs, n) = sizes("cd", Size::Default).unwrap();
-        assert_eq!((t.len(), runs, n), (10, 2, CD_DEFAULT_DISKS));
+        assert_eq!((t.len(), runs, n), (10, CD_DEFAULT_RUNS, CD_DEFAULT_DISKS));
         assert_eq!(sizes("other", Size::Full), None);
+    }
+
+    #[test]
+    fn default_cd_sweeps_and_their_ca_companion() {
+        let c = StudyConfig::new(Size::Default, 1);
+        let tags: Vec<&str> = c.experiments.iter().map(|e| e.tag.as_str()).collect();
+        assert_eq!(tags, ["ca", "cd", "ca-relax", "ca-n150"]);
+        for e in &c.experiments[1..] {
+            assert_eq!(
+                (e.thetas.len(), e.runs, e.particles, e.width),
+                (10, CD_DEFAULT_RUNS, CD_DEFAULT_DISKS, CD_DEFAULT_WIDTH)
+            );
+        }
+        assert_eq!(c.experiments[0].width, 32.0);
+        // --full: every sweep on the paper's 32 base disks, no companion needed.
+        let f = StudyConfig::new(Size::Full, 1);
+        assert!(f.experiments.iter().all(|e| e.width == 32.0));
     }
 
     #[test]
