@@ -176,6 +176,7 @@ module granbed
         integer(c_int32_t) :: settle_max_steps
         integer(c_int32_t) :: relax_max_steps
         integer(c_int32_t) :: krylov_growth
+        real(c_double) :: touch
         integer(c_int32_t) :: cookie
     end type GbCdDef
 

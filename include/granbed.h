@@ -663,6 +663,11 @@ typedef struct GbCdDef {
      */
     uint32_t krylov_growth;
     /**
+     * Touch dead zone relative to r_a + r_b: contacts closer than this count as closed
+     * (default 1e-6; [0, 1e-2]; `docs/cd.md`).
+     */
+    double touch;
+    /**
      * Set by `gb_cd_def_default()`; leave it alone. Any other value gives
      * `GB_STATUS_UNINITIALIZED_DEF`.
      */

@@ -117,6 +117,9 @@ pub struct GbCdDef {
     /// Solver: growth factor of the interval between Krylov corrections (default 2; >= 1;
     /// 1 = every `krylov_every` sweeps).
     pub krylov_growth: u32,
+    /// Touch dead zone relative to r_a + r_b: contacts closer than this count as closed
+    /// (default 1e-6; [0, 1e-2]; `docs/cd.md`).
+    pub touch: f64,
     /// Set by `gb_cd_def_default()`; leave it alone. Any other value gives
     /// `GB_STATUS_UNINITIALIZED_DEF`.
     pub cookie: u32,
@@ -556,6 +559,7 @@ mod imp {
                 settle_max_steps: t.max_steps,
                 relax_max_steps: t.relax_max_steps,
                 krylov_growth: s.krylov_growth,
+                touch: d.touch,
                 cookie: CD_DEF_COOKIE,
             }
         }
@@ -590,6 +594,7 @@ mod imp {
                 rolling_radius,
                 alert_margin: self.alert_margin,
                 push_out: self.push_out,
+                touch: self.touch,
                 solver: SolverDef {
                     tolerance: self.tolerance,
                     max_factor: self.max_factor,
@@ -1145,6 +1150,7 @@ pub extern "C" fn gb_cd_def_default() -> GbCdDef {
             settle_max_steps: 0,
             relax_max_steps: 0,
             krylov_growth: 0,
+            touch: 0.0,
             cookie: 0,
         }
     }

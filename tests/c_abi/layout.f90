@@ -115,6 +115,7 @@ program layout
     call offset_line("GbCdDef.settle_max_steps", c_loc(cdd%settle_max_steps), c_loc(cdd))
     call offset_line("GbCdDef.relax_max_steps", c_loc(cdd%relax_max_steps), c_loc(cdd))
     call offset_line("GbCdDef.krylov_growth", c_loc(cdd%krylov_growth), c_loc(cdd))
+    call offset_line("GbCdDef.touch", c_loc(cdd%touch), c_loc(cdd))
     call offset_line("GbCdDef.cookie", c_loc(cdd%cookie), c_loc(cdd))
     call size_line("GbStepStats", c_sizeof(ss))
     call offset_line("GbStepStats.residual", c_loc(ss%residual), c_loc(ss))

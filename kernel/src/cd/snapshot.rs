@@ -55,7 +55,7 @@ use crate::storage::{BedMut, BedState, Counters, Disk, Fnv};
 pub const KIND_CD: u32 = 2;
 
 const BED_PAYLOAD: usize = 5 * 8 + 8 + 3 * 4 + 3 * 4 + 3 * 4 + 3 * 8 + 8 * 8;
-const DEF_PAYLOAD: usize = 14 * 8 + 12 * 4;
+const DEF_PAYLOAD: usize = 15 * 8 + 12 * 4;
 const STATE_PAYLOAD: usize = 6 * 4 + 8 + 8 * 8 + 5 * 8 + 8 * 4;
 const FIXED_PAYLOAD: usize = BED_PAYLOAD + DEF_PAYLOAD + STATE_PAYLOAD;
 const DISK_BYTES: usize = 24;
@@ -66,7 +66,7 @@ const CONTACT_BYTES: usize = 4 * 4 + 6 * 8;
 const LAYOUT: &str = "v1 cd: bed[width radius radius_max base_radius theta_c_deg:f64 seed:u64 grid_rows lateral \
 bottom:u32 capacity ncol nrow:u32 len n_base:u32 pad:u32 drop radius tie:u64 counters:8u64] \
 cddef[diameter_m gravity dt v_max theta density mu_s alert_margin push_out tolerance max_factor \
-relaxation speed release_gap:f64 rolling_radius max_sweeps order check_interval stall_sweeps \
+relaxation speed release_gap touch:f64 rolling_radius max_sweeps order check_interval stall_sweeps \
 cold_max_sweeps krylov krylov_every steps max_steps relax_max_steps krylov_growth:u32] \
 state[contact_capacity n_contacts bodies_len contacts_needed quiet pad:u32 sweep:u64 \
 counters[steps sweeps unconverged stalled speed_clamps settle_cap_hits released \
@@ -108,6 +108,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         rolling_radius,
         alert_margin,
         push_out,
+        touch,
         solver,
         settle,
     } = *d;
@@ -146,6 +147,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         relaxation,
         speed,
         release_gap,
+        touch,
     ] {
         w.f64(v);
     }
@@ -179,7 +181,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
 }
 
 fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
-    let mut f = [0.0f64; 14];
+    let mut f = [0.0f64; 15];
     for v in f.iter_mut() {
         *v = r.f64()?;
     }
@@ -211,6 +213,7 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
         rolling_radius,
         alert_margin: f[7],
         push_out: f[8],
+        touch: f[14],
         solver: SolverDef {
             tolerance: f[9],
             max_factor: f[10],
