@@ -352,7 +352,14 @@ pub fn save(cd: &CdRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
         w.f64(v);
     }
     for v in [
-        sweeps, contacts, active, rolling, converged, stalled, clamped, krylov_iterations,
+        sweeps,
+        contacts,
+        active,
+        rolling,
+        converged,
+        stalled,
+        clamped,
+        krylov_iterations,
     ] {
         w.u32(v);
     }
