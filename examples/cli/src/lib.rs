@@ -12,11 +12,13 @@
 //! Bed storage is on the heap ([`heap::HeapBed`]) and lent to the kernel as slices.
 #![forbid(unsafe_code)]
 
+pub mod accuracy;
 pub mod bed;
 pub mod error;
 pub mod heap;
 pub mod model;
 pub mod paper;
+pub mod stress;
 pub mod sweep;
 pub mod theta;
 pub mod vtk;
@@ -46,6 +48,10 @@ pub enum Command {
     Bed(bed::BedArgs),
     /// Reproduce the paper's study: sweeps, figures, VTK beds, REPORT.md.
     Paper(paper::PaperArgs),
+    /// Work-precision study: error against run time (CSV and plots in results/accuracy/).
+    Accuracy(accuracy::AccuracyArgs),
+    /// Stiff and extreme cases of CD (outcome table in results/stress/).
+    Stress(stress::StressArgs),
 }
 
 /// Runs a parsed command line.
@@ -55,5 +61,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Sweep(a)) => sweep::sweep(&a),
         Some(Command::Bed(a)) => bed::bed(&a),
         Some(Command::Paper(a)) => paper::paper(&a),
+        Some(Command::Accuracy(a)) => accuracy::accuracy(&a),
+        Some(Command::Stress(a)) => stress::stress(&a),
     }
 }

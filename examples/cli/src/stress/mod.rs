@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! `granbed stress`: the stiff and extreme cases of issue 6 for the contact-dynamics model,
+//! one row per case in `results/stress/stress.csv` (and `stress.md`, the same table in
+//! Markdown), each with what it checks:
+//!
+//! - **finite**: every position, velocity, angle and impulse finite after every step;
+//! - **penetration**: the largest end-of-step overlap of any step (transient) at most
+//!   [`PEN_TRANSIENT`] and the largest overlap of the final state (brute force over all
+//!   pairs) at most [`PEN_FINAL`];
+//! - **residual**: the steps whose solver stopped unconverged are counted (never silent);
+//! - **energy**: the mechanical energy (kinetic + m g y of the mobile disks) of a step never
+//!   grows by more than [`energy_bound`] (no input inside a step but the push-out of overlaps;
+//!   the release of a disk, the only input, happens between steps);
+//!   on converged steps (status `reported` when it grows only in steps the kernel reported
+//!   unconverged: the non-convergence is not silent, but its effect is energy input);
+//! - a refused definition must be refused with a clear `Error`, not run.
+//!
+//! Sizes are flags (`--disks`, `--width`, `--column-disks`, `--deep-disks`), so a tiny
+//! configuration runs in seconds.
+
+pub mod cases;
+
+use crate::accuracy::Table;
+use crate::error::CliError;
+use clap::Parser;
+use std::path::PathBuf;
+
+/// Largest transient overlap accepted (d): a tenth of a diameter, the largest displacement
+/// v_max Δt of one step with the defaults (0.09 d) plus margin; `docs/cd.md` §10 reports
+/// transients up to ~0.1 d in unconverged runs.
+pub const PEN_TRANSIENT: f64 = 0.1;
+/// Largest overlap of a settled, final packing accepted (d), `docs/cd.md` §10.
+pub const PEN_FINAL: f64 = 1e-5;
+
+/// Largest growth of the mechanical energy accepted in one step, m̄ g d: the push-out of
+/// overlaps may give each overlapping disk at most its push-out speed, ½ (m/m̄) p² / g per
+/// disk, over `mass` = Σ m_i/m̄ of the mobile disks; plus 1e-9 per disk of round-off and
+/// solver tolerance.
+pub fn energy_bound(mass: f64, push: f64, g: f64, disks: usize) -> f64 {
+    0.5 * mass * push * push / g + 1e-9 * disks as f64
+}
+
+/// Flags of `granbed stress`.
+#[derive(Parser, Debug, Clone)]
+pub struct StressArgs {
+    /// Output folder.
+    #[arg(long, default_value = "results/stress")]
+    pub out: PathBuf,
+    /// Cases to run (comma list of names; default all, see `granbed stress --list`).
+    #[arg(long, value_delimiter = ',')]
+    pub cases: Vec<String>,
+    /// List the cases and exit.
+    #[arg(long)]
+    pub list: bool,
+    /// Disks of the deposition cases.
+    #[arg(long, default_value_t = 100)]
+    pub disks: usize,
+    /// Width of the deposition cases (d).
+    #[arg(long, default_value_t = 16.0)]
+    pub width: f64,
+    /// Disks of the tall narrow columns (widths 2 and 3 d).
+    #[arg(long, default_value_t = 500)]
+    pub column_disks: usize,
+    /// Disks of the deep bed (CA at θc 90° loaded by CD).
+    #[arg(long, default_value_t = 20000)]
+    pub deep_disks: usize,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Runs `granbed stress`.
+pub fn stress(a: &StressArgs) -> Result<(), CliError> {
+    let all = cases::all();
+    if a.list {
+        for c in &all {
+            println!("{:<16} {}", c.name, c.what);
+        }
+        return Ok(());
+    }
+    for n in &a.cases {
+        if !all.iter().any(|c| c.name == n) {
+            return Err(CliError::usage(format!("unknown case {n:?} (see --list)")));
+        }
+    }
+    let pick: Vec<&cases::Case> = all
+        .iter()
+        .filter(|c| a.cases.is_empty() || a.cases.iter().any(|n| n == c.name))
+        .collect();
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::runtime(format!("cannot create {}: {e}", a.out.display())))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::runtime(format!("thread pool: {e}")))?;
+    use rayon::prelude::*;
+    let rows: Vec<cases::Outcome> = pool.install(|| {
+        pick.par_iter()
+            .map(|c| {
+                let t = std::time::Instant::now();
+                let mut o = (c.run)(a);
+                o.case = c.name.into();
+                o.what = c.what.into();
+                o.wall_s = t.elapsed().as_secs_f64();
+                eprintln!("stress: {:<16} {:<8} {:.1} s {}", o.case, o.status, o.wall_s, o.note);
+                o
+            })
+            .collect()
+    });
+    let mut t = Table::new(&cases::Outcome::COLS);
+    for o in &rows {
+        t.rows.push(o.cells());
+    }
+    t.write(&a.out.join("stress.csv"))?;
+    let mut md = String::from("| case | status | disks | steps | sweeps/step | unconverged (stalled) | clamps | cap hits | pen. transient (d) | pen. final (d) | ΔE max / bound | time (s) | note |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for o in &rows {
+        md.push_str(&o.md_row());
+    }
+    crate::accuracy::plot::write(&a.out.join("stress.md"), md.as_bytes())?;
+    let failed = rows.iter().filter(|o| o.status == "FAIL").count();
+    eprintln!("stress: {} cases, {} failed; table in {}", rows.len(), failed, a.out.display());
+    Ok(())
+}
