@@ -84,7 +84,8 @@ fn allowance(h: &HeapCd, s: &StepStats) -> (f64, bool) {
             }
         }
     }
-    let m = |d: &granbed::Disk| st.def().density * std::f64::consts::PI * d.r * d.r / st.mass_mean();
+    let m =
+        |d: &granbed::Disk| st.def().density * std::f64::consts::PI * d.r * d.r / st.mass_mean();
     let mobile = || disks.iter().zip(&h.bodies).filter(|(_, b)| b.fixed == 0);
     let pushed_mass: f64 = mobile()
         .zip(&pushed)
@@ -207,11 +208,20 @@ fn deposition_passes(def: &BedDef, cd: &CdDef, n: usize) -> (HeapCd, Record) {
     let mut h = HeapCd::new(def, cd, n, 0);
     let rec = deposit(&mut h, n);
     let ov = overlap_max(&h);
-    assert!(ov <= PEN_FINAL, "final overlap {ov} > {PEN_FINAL} d: {rec:?}");
+    assert!(
+        ov <= PEN_FINAL,
+        "final overlap {ov} > {PEN_FINAL} d: {rec:?}"
+    );
     assert_eq!(h.st.len(), def.base_count() + n);
     eprintln!(
         "{:?} theta_c {}: {} steps, {} unconverged, overlap {:.1e}, energy excess over the allowance: {:.1e} (steps without impact), {:.1e} (with)",
-        def.bottom, def.theta_c_deg, rec.steps, rec.unconverged, rec.pen_transient, rec.de_conv, rec.de_impact
+        def.bottom,
+        def.theta_c_deg,
+        rec.steps,
+        rec.unconverged,
+        rec.pen_transient,
+        rec.de_conv,
+        rec.de_impact
     );
     (h, rec)
 }
@@ -252,7 +262,10 @@ fn exactly_vertical_stack_stays_exactly_vertical_at_theta_c_30_and_0() {
             assert_eq!(d.x, 2.0, "theta_c {theta}: {d:?}");
         }
         assert_eq!(rec.unconverged, 0, "theta_c {theta}");
-        assert!(overlap_max(&h) <= 1e-6 && moved(&h) < 1e-6, "theta_c {theta}");
+        assert!(
+            overlap_max(&h) <= 1e-6 && moved(&h) < 1e-6,
+            "theta_c {theta}"
+        );
     }
 }
 
@@ -343,12 +356,33 @@ fn definitions_beyond_the_alert_rule_are_refused_and_nothing_is_built() {
     let def = bed(16.0, 30.0);
     let d0 = CdDef::default();
     for (what, cd) in [
-        ("dt x 10", CdDef { dt: d0.dt * 10.0, ..d0 }),
-        ("v_max x 100", CdDef { v_max: d0.v_max * 100.0, ..d0 }),
-        ("d = 1e-6 m, default dt", CdDef { diameter_m: 1e-6, ..d0 }),
+        (
+            "dt x 10",
+            CdDef {
+                dt: d0.dt * 10.0,
+                ..d0
+            },
+        ),
+        (
+            "v_max x 100",
+            CdDef {
+                v_max: d0.v_max * 100.0,
+                ..d0
+            },
+        ),
+        (
+            "d = 1e-6 m, default dt",
+            CdDef {
+                diameter_m: 1e-6,
+                ..d0
+            },
+        ),
     ] {
         assert_eq!(cd.validate(&def), Err(Error::InvalidArgument), "{what}");
-        assert!(granbed::CdLayout::for_def(&def, &cd, 32, 160).is_err(), "{what}");
+        assert!(
+            granbed::CdLayout::for_def(&def, &cd, 32, 160).is_err(),
+            "{what}"
+        );
     }
 }
 
@@ -421,7 +455,10 @@ fn micrometre_disks_with_scaled_time_step_match_the_centimetre_bed() {
     let (a, _) = deposition_passes(&bed(8.0, 30.0), &d0, 10);
     let (b, _) = deposition_passes(&bed(8.0, 30.0), &tiny, 10);
     for (p, q) in a.disks.iter().zip(&b.disks) {
-        assert!((p.x - q.x).abs() < 1e-6 && (p.y - q.y).abs() < 1e-6, "{p:?} {q:?}");
+        assert!(
+            (p.x - q.x).abs() < 1e-6 && (p.y - q.y).abs() < 1e-6,
+            "{p:?} {q:?}"
+        );
     }
 }
 

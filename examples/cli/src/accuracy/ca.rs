@@ -40,8 +40,17 @@ pub fn run(a: &AccuracyArgs) -> Result<(), CliError> {
         return Err(CliError::usage("--ca-runs needs a value of at least 2"));
     }
     let mut t = Table::new(&[
-        "theta_c", "disks", "runs", "wall_s_total", "rho_mean", "rho_se", "rho_runs", "z_mean",
-        "z_se", "a_mean", "a_se",
+        "theta_c",
+        "disks",
+        "runs",
+        "wall_s_total",
+        "rho_mean",
+        "rho_se",
+        "rho_runs",
+        "z_mean",
+        "z_se",
+        "a_mean",
+        "a_se",
     ]);
     let mut curves: [Vec<Curve>; 3] = Default::default();
     for (ni, &n) in a.ca_sizes.iter().enumerate() {
@@ -59,21 +68,39 @@ pub fn run(a: &AccuracyArgs) -> Result<(), CliError> {
             let an = mean_sd_se(&v.iter().map(|x| x.2).collect::<Vec<_>>());
             let nrho = v.iter().filter(|x| x.0.is_finite()).count();
             t.rows.push(vec![
-                f(a.ca_theta), n.to_string(), r.to_string(), f(time), f(rho.0), f(rho.2),
-                nrho.to_string(), f(z.0), f(z.2), f(an.0), f(an.2),
+                f(a.ca_theta),
+                n.to_string(),
+                r.to_string(),
+                f(time),
+                f(rho.0),
+                f(rho.2),
+                nrho.to_string(),
+                f(z.0),
+                f(z.2),
+                f(an.0),
+                f(an.2),
             ]);
             pts[0].push((time, rho.2));
             pts[1].push((time, z.2));
             pts[2].push((time, an.2));
         }
         for (k, p) in pts.into_iter().enumerate() {
-            curves[k].push(Curve { name: format!("{n} disks"), color: color(ni), pts: p, dashed: false });
+            curves[k].push(Curve {
+                name: format!("{n} disks"),
+                color: color(ni),
+                pts: p,
+                dashed: false,
+            });
         }
     }
     t.write(&a.out.join("ca.csv"))?;
-    for (k, (stem, what)) in [("ca_rho_time", "⟨ρ⟩"), ("ca_z_time", "⟨z⟩"), ("ca_a_time", "⟨a⟩")]
-        .iter()
-        .enumerate()
+    for (k, (stem, what)) in [
+        ("ca_rho_time", "⟨ρ⟩"),
+        ("ca_z_time", "⟨z⟩"),
+        ("ca_a_time", "⟨a⟩"),
+    ]
+    .iter()
+    .enumerate()
     {
         write_figure(
             &a.out,

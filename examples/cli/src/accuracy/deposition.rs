@@ -160,15 +160,45 @@ impl Setting {
 }
 
 const RUN_COLS: [&str; 16] = [
-    "theta_c", "kind", "setting", "tolerance", "dt_factor", "seed", "rho", "z", "a", "wall_s",
-    "steps", "sweeps", "unconverged_steps", "settle_cap_hits", "penetration_max",
+    "theta_c",
+    "kind",
+    "setting",
+    "tolerance",
+    "dt_factor",
+    "seed",
+    "rho",
+    "z",
+    "a",
+    "wall_s",
+    "steps",
+    "sweeps",
+    "unconverged_steps",
+    "settle_cap_hits",
+    "penetration_max",
     "penetration_final",
 ];
 
 const SUM_COLS: [&str; 20] = [
-    "theta_c", "kind", "setting", "tolerance", "dt_factor", "runs", "wall_s_mean", "rho_mean",
-    "rho_sd", "rho_se", "z_mean", "z_sd", "z_se", "a_mean", "drho", "drho_se", "dz", "dz_se",
-    "unconverged_steps_mean", "penetration_max",
+    "theta_c",
+    "kind",
+    "setting",
+    "tolerance",
+    "dt_factor",
+    "runs",
+    "wall_s_mean",
+    "rho_mean",
+    "rho_sd",
+    "rho_se",
+    "z_mean",
+    "z_sd",
+    "z_se",
+    "a_mean",
+    "drho",
+    "drho_se",
+    "dz",
+    "dz_se",
+    "unconverged_steps_mean",
+    "penetration_max",
 ];
 
 /// Runs the deposition study (`main`) and the deposition variants (`var`).
@@ -176,18 +206,38 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
     let tmin = a.dep_tols.iter().copied().fold(f64::INFINITY, f64::min);
     let dmin = a.dep_dts.iter().copied().fold(f64::INFINITY, f64::min);
     let def_tol = SolverDef::default().tolerance;
-    let mut settings = vec![Setting { kind: "ref", tol: tmin, dtf: dmin, variant: None }];
+    let mut settings = vec![Setting {
+        kind: "ref",
+        tol: tmin,
+        dtf: dmin,
+        variant: None,
+    }];
     if main {
         for &t in &a.dep_tols {
-            settings.push(Setting { kind: "tol", tol: t, dtf: 1.0, variant: None });
+            settings.push(Setting {
+                kind: "tol",
+                tol: t,
+                dtf: 1.0,
+                variant: None,
+            });
         }
         for &d in &a.dep_dts {
-            settings.push(Setting { kind: "dt", tol: def_tol, dtf: d, variant: None });
+            settings.push(Setting {
+                kind: "dt",
+                tol: def_tol,
+                dtf: d,
+                variant: None,
+            });
         }
     }
     if var {
         for v in variants() {
-            settings.push(Setting { kind: "variant", tol: def_tol, dtf: 1.0, variant: Some(v) });
+            settings.push(Setting {
+                kind: "variant",
+                tol: def_tol,
+                dtf: 1.0,
+                variant: Some(v),
+            });
         }
     }
     let mut jobs = Vec::new();
@@ -208,7 +258,14 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
         .par_iter()
         .map(|&(th, si, seed)| {
             let s = &settings[si];
-            deposit(a.dep_disks, a.dep_width, th, seed, &s.cd(), s.variant.is_none_or(|v| v.warm))
+            deposit(
+                a.dep_disks,
+                a.dep_width,
+                th,
+                seed,
+                &s.cd(),
+                s.variant.is_none_or(|v| v.warm),
+            )
         })
         .collect();
     eprintln!(
@@ -223,20 +280,39 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
         let r = r?;
         let s = &settings[si];
         runs.rows.push(vec![
-            f(th), s.kind.into(), s.label(), f(s.tol), f(s.dtf), seed.to_string(), f(r.rho),
-            f(r.z), f(r.a), f(r.wall_s), r.steps.to_string(), r.sweeps.to_string(),
-            r.unconverged.to_string(), r.cap_hits.to_string(), f(r.pen_max), f(r.pen_final),
+            f(th),
+            s.kind.into(),
+            s.label(),
+            f(s.tol),
+            f(s.dtf),
+            seed.to_string(),
+            f(r.rho),
+            f(r.z),
+            f(r.a),
+            f(r.wall_s),
+            r.steps.to_string(),
+            r.sweeps.to_string(),
+            r.unconverged.to_string(),
+            r.cap_hits.to_string(),
+            f(r.pen_max),
+            f(r.pen_final),
         ]);
         by.entry((th.to_bits(), si)).or_default().push(r);
     }
     runs.rows.sort();
-    runs.write(&a.out.join(if main { "deposition_runs.csv" } else { "deposition_variant_runs.csv" }))?;
+    runs.write(&a.out.join(if main {
+        "deposition_runs.csv"
+    } else {
+        "deposition_variant_runs.csv"
+    }))?;
     let mut sum = Table::new(&SUM_COLS);
     let mut rho_curves = Vec::new();
     let mut z_curves = Vec::new();
     let mut var_curves = Vec::new();
     for (ai, &th) in a.angles.iter().enumerate() {
-        let Some(refr) = by.get(&(th.to_bits(), 0)) else { continue };
+        let Some(refr) = by.get(&(th.to_bits(), 0)) else {
+            continue;
+        };
         let col = |k: &dyn Fn(&DepResult) -> f64, v: &[DepResult]| {
             mean_sd_se(&v.iter().map(k).collect::<Vec<_>>())
         };
@@ -247,7 +323,9 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
         let mut tmax: f64 = 0.0;
         let mut tminv = f64::INFINITY;
         for (si, s) in settings.iter().enumerate() {
-            let Some(v) = by.get(&(th.to_bits(), si)) else { continue };
+            let Some(v) = by.get(&(th.to_bits(), si)) else {
+                continue;
+            };
             let (rm, sd, se) = col(&|r| r.rho, v);
             let (zm, zsd, zse2) = col(&|r| r.z, v);
             let (am, _, _) = col(&|r| r.a, v);
@@ -259,9 +337,26 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
             tmax = tmax.max(tm);
             tminv = tminv.min(tm);
             sum.rows.push(vec![
-                f(th), s.kind.into(), s.label(), f(s.tol), f(s.dtf), v.len().to_string(), f(tm),
-                f(rm), f(sd), f(se), f(zm), f(zsd), f(zse2), f(am), f(dr), f(drse), f(dz),
-                f(dzse), f(um), f(pm),
+                f(th),
+                s.kind.into(),
+                s.label(),
+                f(s.tol),
+                f(s.dtf),
+                v.len().to_string(),
+                f(tm),
+                f(rm),
+                f(sd),
+                f(se),
+                f(zm),
+                f(zsd),
+                f(zse2),
+                f(am),
+                f(dr),
+                f(drse),
+                f(dz),
+                f(dzse),
+                f(um),
+                f(pm),
             ]);
             match s.kind {
                 "tol" => {
@@ -283,17 +378,50 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
         }
         let c0 = 3 * ai;
         let hl = |y: f64| vec![(tminv, y), (tmax, y)];
-        rho_curves.push(Curve { name: format!("θc {th}: tolerance scan"), color: color(c0), pts: tol_pts.0, dashed: false });
-        rho_curves.push(Curve { name: format!("θc {th}: dt scan (α = 1)"), color: color(c0 + 1), pts: dt_pts.0, dashed: false });
-        rho_curves.push(Curve { name: format!("θc {th}: seed sd of ρ_ref"), color: color(c0 + 2), pts: hl(rsd), dashed: true });
-        z_curves.push(Curve { name: format!("θc {th}: tolerance scan"), color: color(c0), pts: tol_pts.1, dashed: false });
-        z_curves.push(Curve { name: format!("θc {th}: dt scan (α = 1)"), color: color(c0 + 1), pts: dt_pts.1, dashed: false });
-        z_curves.push(Curve { name: format!("θc {th}: standard error of ⟨z_ref⟩"), color: color(c0 + 2), pts: hl(zse), dashed: true });
+        rho_curves.push(Curve {
+            name: format!("θc {th}: tolerance scan"),
+            color: color(c0),
+            pts: tol_pts.0,
+            dashed: false,
+        });
+        rho_curves.push(Curve {
+            name: format!("θc {th}: dt scan (α = 1)"),
+            color: color(c0 + 1),
+            pts: dt_pts.0,
+            dashed: false,
+        });
+        rho_curves.push(Curve {
+            name: format!("θc {th}: seed sd of ρ_ref"),
+            color: color(c0 + 2),
+            pts: hl(rsd),
+            dashed: true,
+        });
+        z_curves.push(Curve {
+            name: format!("θc {th}: tolerance scan"),
+            color: color(c0),
+            pts: tol_pts.1,
+            dashed: false,
+        });
+        z_curves.push(Curve {
+            name: format!("θc {th}: dt scan (α = 1)"),
+            color: color(c0 + 1),
+            pts: dt_pts.1,
+            dashed: false,
+        });
+        z_curves.push(Curve {
+            name: format!("θc {th}: standard error of ⟨z_ref⟩"),
+            color: color(c0 + 2),
+            pts: hl(zse),
+            dashed: true,
+        });
         let _ = rse;
     }
     if main {
         sum.write(&a.out.join("deposition.csv"))?;
-        let sub = format!("{} disks, width {}, {} seeds", a.dep_disks, a.dep_width, a.seeds);
+        let sub = format!(
+            "{} disks, width {}, {} seeds",
+            a.dep_disks, a.dep_width, a.seeds
+        );
         write_figure(
             &a.out,
             "deposition_rho_time",

@@ -31,7 +31,11 @@ pub struct AccuracyArgs {
     #[arg(long, default_value = "results/accuracy")]
     pub out: PathBuf,
     /// Parts to run (comma list of step, variants, deposition, ca).
-    #[arg(long, value_delimiter = ',', default_value = "step,variants,deposition,ca")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "step,variants,deposition,ca"
+    )]
     pub parts: Vec<String>,
     /// One-step study: disks of the settled bed (CA deposition relaxed by CD).
     #[arg(long, default_value_t = 200)]
@@ -43,10 +47,18 @@ pub struct AccuracyArgs {
     #[arg(long, default_value_t = 30.0)]
     pub step_theta: f64,
     /// One-step study: tolerances.
-    #[arg(long, value_delimiter = ',', default_value = "1e-1,1e-2,1e-3,1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1e-1,1e-2,1e-3,1e-4,1e-5,1e-6,1e-7,1e-8,1e-9,1e-10"
+    )]
     pub tols: Vec<f64>,
     /// One-step study: sweep caps (at a tolerance the solver cannot reach).
-    #[arg(long, value_delimiter = ',', default_value = "1,3,10,30,100,300,1000,3000")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1,3,10,30,100,300,1000,3000"
+    )]
     pub caps: Vec<u32>,
     /// Deposition study: disks per bed.
     #[arg(long, default_value_t = 40)]
@@ -61,7 +73,11 @@ pub struct AccuracyArgs {
     #[arg(long, default_value_t = 6)]
     pub seeds: u64,
     /// Deposition study: tolerances (at the default dt).
-    #[arg(long, value_delimiter = ',', default_value = "1e-2,1e-3,1e-4,1e-6,1e-8")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "1e-2,1e-3,1e-4,1e-6,1e-8"
+    )]
     pub dep_tols: Vec<f64>,
     /// Deposition study: time steps as multiples of the default 0.003 s (at tolerance 1e-6,
     /// α = v_max / (g dt) fixed, settle thresholds kept in physical time and speed).
@@ -88,7 +104,11 @@ pub fn accuracy(a: &AccuracyArgs) -> Result<(), CliError> {
             return Err(CliError::usage(format!("unknown part {p:?}")));
         }
     }
-    if a.tols.iter().chain(&a.dep_tols).any(|t| !(*t > 0.0 && *t < 1.0)) {
+    if a.tols
+        .iter()
+        .chain(&a.dep_tols)
+        .any(|t| !(*t > 0.0 && *t < 1.0))
+    {
         return Err(CliError::usage("tolerances must be in (0, 1)"));
     }
     if a.dep_dts.iter().any(|t| !(*t > 0.0 && t.is_finite())) || a.dep_dts.is_empty() {

@@ -39,13 +39,41 @@ pub struct Variant {
 /// the Krylov correction off; the warm start off.
 pub fn variants() -> Vec<Variant> {
     vec![
-        Variant { name: "default", apply: |_| {}, warm: true },
-        Variant { name: "alternating", apply: |s| s.order = SweepOrder::Alternating, warm: true },
-        Variant { name: "shuffled", apply: |s| s.order = SweepOrder::Shuffled, warm: true },
-        Variant { name: "omega 0.7", apply: |s| s.relaxation = 0.7, warm: true },
-        Variant { name: "omega 1.3", apply: |s| s.relaxation = 1.3, warm: true },
-        Variant { name: "krylov off", apply: |s| s.krylov = 0, warm: true },
-        Variant { name: "warm start off", apply: |_| {}, warm: false },
+        Variant {
+            name: "default",
+            apply: |_| {},
+            warm: true,
+        },
+        Variant {
+            name: "alternating",
+            apply: |s| s.order = SweepOrder::Alternating,
+            warm: true,
+        },
+        Variant {
+            name: "shuffled",
+            apply: |s| s.order = SweepOrder::Shuffled,
+            warm: true,
+        },
+        Variant {
+            name: "omega 0.7",
+            apply: |s| s.relaxation = 0.7,
+            warm: true,
+        },
+        Variant {
+            name: "omega 1.3",
+            apply: |s| s.relaxation = 1.3,
+            warm: true,
+        },
+        Variant {
+            name: "krylov off",
+            apply: |s| s.krylov = 0,
+            warm: true,
+        },
+        Variant {
+            name: "warm start off",
+            apply: |_| {},
+            warm: false,
+        },
     ]
 }
 
@@ -179,9 +207,24 @@ fn reference(scene: &Cd, cold: bool, base: SolverDef) -> Result<Solve, CliError>
 }
 
 const COLS: [&str; 18] = [
-    "scene", "start", "variant", "tolerance", "max_sweeps", "wall_s", "sweeps", "converged",
-    "stalled", "residual", "residual_max", "vel_err", "force_max", "torque_max",
-    "penetration_max", "contacts", "active", "ref_converged",
+    "scene",
+    "start",
+    "variant",
+    "tolerance",
+    "max_sweeps",
+    "wall_s",
+    "sweeps",
+    "converged",
+    "stalled",
+    "residual",
+    "residual_max",
+    "vel_err",
+    "force_max",
+    "torque_max",
+    "penetration_max",
+    "contacts",
+    "active",
+    "ref_converged",
 ];
 
 #[allow(clippy::too_many_arguments)]
@@ -235,10 +278,18 @@ pub fn run(a: &AccuracyArgs, tol_part: bool, var_part: bool) -> Result<(), CliEr
                 let r = reference(scene, cold, base)?;
                 let (mut pe, mut pr, mut pc) = (Vec::new(), Vec::new(), Vec::new());
                 for &tol in &a.tols {
-                    let s = solve(scene, SolverDef { tolerance: tol, ..base }, cold)?;
+                    let s = solve(
+                        scene,
+                        SolverDef {
+                            tolerance: tol,
+                            ..base
+                        },
+                        cold,
+                    )?;
                     pe.push((s.wall_s, vel_err(&s, &r, gh)));
                     pr.push((s.wall_s, s.stats.residual));
-                    t.rows.push(row(name, cold, "default", tol, base.max_sweeps, &s, &r, gh));
+                    t.rows
+                        .push(row(name, cold, "default", tol, base.max_sweeps, &s, &r, gh));
                 }
                 for &cap in &a.caps {
                     let sv = SolverDef {
@@ -254,13 +305,31 @@ pub fn run(a: &AccuracyArgs, tol_part: bool, var_part: bool) -> Result<(), CliEr
                 }
                 let k = si * 2 + cold as usize;
                 let lab = format!("{name}, {start}");
-                err_curves.push(Curve { name: lab.clone(), color: color(k), pts: pe, dashed: false });
-                res_curves.push(Curve { name: lab.clone(), color: color(k), pts: pr, dashed: false });
-                cap_curves.push(Curve { name: lab, color: color(k), pts: pc, dashed: false });
+                err_curves.push(Curve {
+                    name: lab.clone(),
+                    color: color(k),
+                    pts: pe,
+                    dashed: false,
+                });
+                res_curves.push(Curve {
+                    name: lab.clone(),
+                    color: color(k),
+                    pts: pr,
+                    dashed: false,
+                });
+                cap_curves.push(Curve {
+                    name: lab,
+                    color: color(k),
+                    pts: pc,
+                    dashed: false,
+                });
             }
         }
         t.write(&a.out.join("step.csv"))?;
-        let sub = format!("{} disks, width {}, θc {}°", a.step_disks, a.step_width, a.step_theta);
+        let sub = format!(
+            "{} disks, width {}, θc {}°",
+            a.step_disks, a.step_width, a.step_theta
+        );
         write_figure(
             &a.out,
             "step_error_time",
@@ -304,13 +373,22 @@ pub fn run(a: &AccuracyArgs, tol_part: bool, var_part: bool) -> Result<(), CliEr
                 let r = if cold { &rc } else { &rw };
                 let mut pts = Vec::new();
                 for &tol in &a.tols {
-                    let mut sv = SolverDef { tolerance: tol, ..SolverDef::default() };
+                    let mut sv = SolverDef {
+                        tolerance: tol,
+                        ..SolverDef::default()
+                    };
                     (v.apply)(&mut sv);
                     let s = solve(scene, sv, cold)?;
                     pts.push((s.wall_s, vel_err(&s, r, gh)));
-                    t.rows.push(row(name, cold, v.name, tol, sv.max_sweeps, &s, r, gh));
+                    t.rows
+                        .push(row(name, cold, v.name, tol, sv.max_sweeps, &s, r, gh));
                 }
-                curves.push(Curve { name: v.name.into(), color: color(vi), pts, dashed: false });
+                curves.push(Curve {
+                    name: v.name.into(),
+                    color: color(vi),
+                    pts,
+                    dashed: false,
+                });
             }
             write_figure(
                 &a.out,

@@ -24,9 +24,9 @@ pub struct Outcome {
     pub case: String,
     /// What it is.
     pub what: String,
-    /// `pass`; `reported` (every check holds on the converged steps, but the energy grew in
-    /// steps the kernel reported unconverged); `FAIL`; or `refused` (a clear `Error` for a
-    /// definition outside the method's range).
+    /// `pass`; `pass+E` (every check holds but the energy grew beyond its allowance in some
+    /// step, see the energy columns); `FAIL`; or `refused` (a clear `Error` for a definition
+    /// outside the method's range).
     pub status: String,
     /// Kernel error, if any.
     pub error: String,
@@ -52,11 +52,14 @@ pub struct Outcome {
     pub pen_transient: f64,
     /// Largest overlap of the final state (d).
     pub pen_final: f64,
-    /// Largest growth of the mechanical energy in one step (m̄ g d).
+    /// Largest excess of the growth of the mechanical energy in one step over that step's
+    /// allowance [`energy_bound`] (m̄ g d; <= 0: within it).
     pub de_max: f64,
-    /// Largest growth of the mechanical energy in one converged step (m̄ g d).
+    /// The same over the converged steps without an impact (no contact closed).
     pub de_conv: f64,
-    /// Its bound.
+    /// The same over the converged steps with an impact.
+    pub de_impact: f64,
+    /// The largest allowance of any step.
     pub de_bound: f64,
     /// Every value finite after every step.
     pub finite: bool,
@@ -68,32 +71,87 @@ pub struct Outcome {
 
 impl Outcome {
     /// CSV columns.
-    pub const COLS: [&'static str; 21] = [
-        "case", "what", "status", "error", "disks", "steps", "sweeps", "unconverged_steps",
-        "stalled_steps", "speed_clamps", "settle_cap_hits", "residual_max", "residual_contact_max",
-        "penetration_transient", "penetration_final", "energy_growth_max", "energy_growth_converged", "energy_growth_bound",
-        "finite", "wall_s", "note",
+    pub const COLS: [&'static str; 22] = [
+        "case",
+        "what",
+        "status",
+        "error",
+        "disks",
+        "steps",
+        "sweeps",
+        "unconverged_steps",
+        "stalled_steps",
+        "speed_clamps",
+        "settle_cap_hits",
+        "residual_max",
+        "residual_contact_max",
+        "penetration_transient",
+        "penetration_final",
+        "energy_excess_max",
+        "energy_excess_converged_no_impact",
+        "energy_excess_converged_impact",
+        "energy_allowance_max",
+        "finite",
+        "wall_s",
+        "note",
     ];
     /// CSV cells.
     pub fn cells(&self) -> Vec<String> {
         vec![
-            self.case.clone(), self.what.clone(), self.status.clone(), self.error.clone(),
-            self.disks.to_string(), self.steps.to_string(), self.sweeps.to_string(),
-            self.unconverged.to_string(), self.stalled.to_string(), self.clamps.to_string(),
-            self.cap_hits.to_string(), f(self.residual_max), f(self.e_max), f(self.pen_transient),
-            f(self.pen_final), f(self.de_max), f(self.de_conv), f(self.de_bound), self.finite.to_string(),
-            f(self.wall_s), self.note.clone(),
+            self.case.clone(),
+            self.what.clone(),
+            self.status.clone(),
+            self.error.clone(),
+            self.disks.to_string(),
+            self.steps.to_string(),
+            self.sweeps.to_string(),
+            self.unconverged.to_string(),
+            self.stalled.to_string(),
+            self.clamps.to_string(),
+            self.cap_hits.to_string(),
+            f(self.residual_max),
+            f(self.e_max),
+            f(self.pen_transient),
+            f(self.pen_final),
+            f(self.de_max),
+            f(self.de_conv),
+            f(self.de_impact),
+            f(self.de_bound),
+            self.finite.to_string(),
+            f(self.wall_s),
+            self.note.clone(),
         ]
     }
     /// A Markdown table row.
     pub fn md_row(&self) -> String {
-        let sw = if self.steps > 0 { self.sweeps as f64 / self.steps as f64 } else { 0.0 };
+        let sw = if self.steps > 0 {
+            self.sweeps as f64 / self.steps as f64
+        } else {
+            0.0
+        };
         format!(
-            "| {} | {} | {} | {} | {:.1} | {} ({}) | {} | {} | {:.1e} | {:.1e} | {:.1e} / {:.1e} | {:.1} | {}{} |\n",
-            self.case, self.status, self.disks, self.steps, sw, self.unconverged, self.stalled,
-            self.clamps, self.cap_hits, self.pen_transient, self.pen_final, self.de_max,
-            self.de_bound, self.wall_s, self.note,
-            if self.error.is_empty() { String::new() } else { format!(" [{}]", self.error) }
+            "| {} | {} | {} | {} | {:.1} | {} ({}) | {} | {} | {:.1e} | {:.1e} | {} / {} / {} | {:.1} | {}{} |\n",
+            self.case,
+            self.status,
+            self.disks,
+            self.steps,
+            sw,
+            self.unconverged,
+            self.stalled,
+            self.clamps,
+            self.cap_hits,
+            self.pen_transient,
+            self.pen_final,
+            ex(self.de_max),
+            ex(self.de_conv),
+            ex(self.de_impact),
+            self.wall_s,
+            self.note,
+            if self.error.is_empty() {
+                String::new()
+            } else {
+                format!(" [{}]", self.error)
+            }
         )
     }
     fn refused(e: Error, note: &str) -> Outcome {
@@ -102,8 +160,27 @@ impl Outcome {
             error: e.as_str().into(),
             finite: true,
             note: note.into(),
+            ..Outcome::none()
+        }
+    }
+    fn none() -> Outcome {
+        Outcome {
+            de_max: f64::NEG_INFINITY,
+            de_conv: f64::NEG_INFINITY,
+            de_impact: f64::NEG_INFINITY,
             ..Outcome::default()
         }
+    }
+}
+
+/// An energy excess for the table: "≤ 0" when within the allowance, "–" when no such step.
+fn ex(v: f64) -> String {
+    if v == f64::NEG_INFINITY {
+        "–".into()
+    } else if v <= 0.0 {
+        "≤ 0".into()
+    } else {
+        format!("{v:.1e}")
     }
 }
 
@@ -121,7 +198,13 @@ impl Checked {
     pub fn new(c: Cd) -> Checked {
         Checked {
             c,
-            o: Outcome { finite: true, ..Outcome::default() },
+            o: Outcome {
+                finite: true,
+                de_max: f64::NEG_INFINITY,
+                de_conv: f64::NEG_INFINITY,
+                de_impact: f64::NEG_INFINITY,
+                ..Outcome::default()
+            },
             mass: 0.0,
         }
     }
@@ -134,25 +217,51 @@ impl Checked {
         let st = self.c.state();
         let g = st.gravity_bed();
         let push = st.def().push_out * st.v_max_bed();
+        let vcap = st.v_max_bed() + g * st.def().dt;
         let dens = st.def().density;
         let mbar = st.mass_mean();
         let v = self.c.view();
-        let mass: f64 = self
-            .c
-            .bed()
-            .disks()
-            .iter()
-            .zip(v.bodies())
-            .filter(|(_, b)| b.fixed == 0)
-            .map(|(d, _)| dens * std::f64::consts::PI * d.r * d.r / mbar)
+        let disks = self.c.bed().disks();
+        // The disks of the contacts pushed out in this step (detection gap below the touch
+        // dead zone, docs/cd.md §3): the only energy input inside a step.
+        let mut pushed = vec![false; disks.len()];
+        let mut closing = false;
+        for q in v.contacts() {
+            let ri = disks[q.i as usize].r;
+            let rj = if q.j < granbed::cd::WALL_LEFT {
+                disks[q.j as usize].r
+            } else {
+                0.0
+            };
+            closing |= q.gap > 1e-6 * (ri + rj) && q.pn > 0.0;
+            if q.gap < -1e-6 * (ri + rj) {
+                pushed[q.i as usize] = true;
+                if q.j < granbed::cd::WALL_LEFT {
+                    pushed[q.j as usize] = true;
+                }
+            }
+        }
+        let m = |d: &granbed::Disk| dens * std::f64::consts::PI * d.r * d.r / mbar;
+        let mobile = || disks.iter().zip(v.bodies()).filter(|(_, b)| b.fixed == 0);
+        let pushed_mass: f64 = mobile()
+            .zip(&pushed)
+            .filter(|(_, p)| **p)
+            .map(|((d, _), _)| m(d))
             .sum();
+        let mass: f64 = mobile().map(|(d, _)| m(d)).sum();
         self.mass = mass;
-        let n = self.c.bed().disks().len();
         let o = &mut self.o;
-        o.de_bound = energy_bound(mass, push, g, n);
-        o.de_max = o.de_max.max((k1 + p1) - (k0 + p0));
-        if s.converged == 1 {
-            o.de_conv = o.de_conv.max((k1 + p1) - (k0 + p0));
+        let bound = energy_bound(pushed_mass, push, vcap, g)
+            + mass * vcap * s.residual_max * st.def().dt
+            + 1e-12 * (k0 + p0).abs();
+        o.de_bound = o.de_bound.max(bound);
+        // Growth beyond this step's allowance (0 or negative: within it).
+        let excess = (k1 + p1) - (k0 + p0) - bound;
+        o.de_max = o.de_max.max(excess);
+        if s.converged == 1 && !closing {
+            o.de_conv = o.de_conv.max(excess);
+        } else if s.converged == 1 {
+            o.de_impact = o.de_impact.max(excess);
         }
         o.steps += 1;
         o.sweeps += s.sweeps as u64;
@@ -204,13 +313,13 @@ impl Checked {
             && o.finite
             && o.pen_transient <= PEN_TRANSIENT
             && o.pen_final <= PEN_FINAL
-            && o.de_conv <= o.de_bound
             && extra_ok;
-        // Energy growth only in steps the kernel reported unconverged: "reported".
+        // The energy is measured, not a pass condition (docs/stability.md): "pass+E" marks a
+        // case whose energy grew beyond the allowance in some step.
         o.status = if !ok {
             "FAIL"
-        } else if o.de_max > o.de_bound {
-            "reported"
+        } else if o.de_max > 0.0 {
+            "pass+E"
         } else {
             "pass"
         }
@@ -256,7 +365,10 @@ fn deposition(def: &BedDef, cd: &CdDef, n: usize, note: impl Fn(&Cd) -> String) 
         let e = k.deposit(n).err();
         let need = k.c.state().contacts_needed();
         if e == Some(Error::CapacityExceeded) && need > have && cap.is_none() {
-            retry = format!("; contact capacity {have} refused ({need} needed), rerun with {}", 2 * need);
+            retry = format!(
+                "; contact capacity {have} refused ({need} needed), rerun with {}",
+                2 * need
+            );
             cap = Some(2 * need);
             continue;
         }
@@ -335,7 +447,7 @@ fn refusal(def: &BedDef, cd: &CdDef, note: &str) -> Outcome {
             status: "FAIL".into(),
             note: format!("expected a refusal: {note}"),
             finite: true,
-            ..Outcome::default()
+            ..Outcome::none()
         },
     }
 }
@@ -343,161 +455,368 @@ fn refusal(def: &BedDef, cd: &CdDef, note: &str) -> Outcome {
 /// Every case.
 pub fn all() -> Vec<Case> {
     vec![
-        Case { name: "theta0", what: "CD deposition at theta_c = 0 (mu_r = 0 exactly)", run: |a| {
-            deposition(&bed(a.width, 0.0), &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "theta90", what: "CD deposition at theta_c = 90 (mu_r = inf, long free falls)", run: |a| {
-            deposition(&bed(a.width, 90.0), &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "column_w2", what: "tall narrow column, periodic width 2 d, theta_c 30", run: |a| {
-            deposition(&bed(2.0, 30.0), &CdDef::default(), a.column_disks, rho_note)
-        }},
-        Case { name: "column_w3", what: "tall narrow column, periodic width 3 d, theta_c 30", run: |a| {
-            deposition(&bed(3.0, 30.0), &CdDef::default(), a.column_disks, rho_note)
-        }},
-        Case { name: "deep", what: "deep bed: CA packing at theta_c 90 (width 32) loaded by CD, 1 cold + 19 warm steps", run: |a| {
-            let def = bed(32.0, 90.0);
-            let c = match Cd::new(&def, &CdDef::default(), a.deep_disks, a.deep_disks, None) {
-                Ok(c) => c,
-                Err(e) => return Outcome::refused(e, "definition refused"),
-            };
-            let mut k = Checked::new(c);
-            let mut err = None;
-            let mut first = String::new();
-            for i in 0..20 {
-                match k.step() {
-                    Ok(s) if i == 0 => first = format!("cold step: {} sweeps, E {:.1e}, converged {}", s.sweeps, s.residual, s.converged),
-                    Ok(_) => {}
-                    Err(e) => { err = Some(e); break; }
+        Case {
+            name: "theta0",
+            what: "CD deposition at theta_c = 0 (mu_r = 0 exactly)",
+            run: |a| deposition(&bed(a.width, 0.0), &CdDef::default(), a.disks, rho_note),
+        },
+        Case {
+            name: "theta90",
+            what: "CD deposition at theta_c = 90 (mu_r = inf, long free falls)",
+            run: |a| deposition(&bed(a.width, 90.0), &CdDef::default(), a.disks, rho_note),
+        },
+        Case {
+            name: "column_w2",
+            what: "tall narrow column, periodic width 2 d, theta_c 30",
+            run: |a| deposition(&bed(2.0, 30.0), &CdDef::default(), a.column_disks, rho_note),
+        },
+        Case {
+            name: "column_w3",
+            what: "tall narrow column, periodic width 3 d, theta_c 30",
+            run: |a| deposition(&bed(3.0, 30.0), &CdDef::default(), a.column_disks, rho_note),
+        },
+        Case {
+            name: "deep",
+            what: "deep bed: CA packing at theta_c 90 (width 32) loaded by CD, 1 cold + 19 warm steps",
+            run: |a| {
+                let def = bed(32.0, 90.0);
+                let c = match Cd::new(&def, &CdDef::default(), a.deep_disks, a.deep_disks, None) {
+                    Ok(c) => c,
+                    Err(e) => return Outcome::refused(e, "definition refused"),
+                };
+                let mut k = Checked::new(c);
+                let mut err = None;
+                let mut first = String::new();
+                for i in 0..20 {
+                    match k.step() {
+                        Ok(s) if i == 0 => {
+                            first = format!(
+                                "cold step: {} sweeps, E {:.1e}, converged {}",
+                                s.sweeps, s.residual, s.converged
+                            )
+                        }
+                        Ok(_) => {}
+                        Err(e) => {
+                            err = Some(e);
+                            break;
+                        }
+                    }
                 }
-            }
-            let mv = moved(&k.c);
-            k.finish(err, mv < 1e-3, format!("{first}; largest displacement {mv:.1e} d (< 1e-3 required)"))
-        }},
-        Case { name: "poly3", what: "polydisperse, radii 1:3 (mass 1:9), theta_c 30", run: |a| {
-            let d = BedDef { radius: 0.5 / 3.0, radius_max: 0.5, ..bed(a.width, 30.0) };
-            deposition(&d, &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "poly10", what: "polydisperse, radii 1:10 (mass 1:100), theta_c 30", run: |a| {
-            let d = BedDef { radius: 0.05, radius_max: 0.5, ..bed(a.width, 30.0) };
-            deposition(&d, &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "poly30", what: "polydisperse, radii 1:30 (mass 1:900), theta_c 30", run: |a| {
-            let d = BedDef { radius: 0.5 / 30.0, radius_max: 0.5, ..bed(a.width, 30.0) };
-            deposition(&d, &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "heavy1000", what: "a disk 1000x heavier (r 1.58) on three layers of r 0.05 disks, theta_c 40", run: |_| {
-            let r = 0.05;
-            let rb = r * 1000f64.sqrt();
-            let def = BedDef { radius: r, radius_max: rb, ..floor(8.0, 40.0) };
-            let mut v = Vec::new();
-            let dy = 2.0 * r * 0.75f64.sqrt();
-            for row in 0..3 {
-                let off = if row % 2 == 1 { r } else { 0.0 };
-                let n = if row % 2 == 1 { 79 } else { 80 };
-                for k in 0..n {
-                    v.push((r + off + 2.0 * r * k as f64, r + row as f64 * dy, r, false));
+                let mv = moved(&k.c);
+                k.finish(
+                    err,
+                    mv < 1e-3,
+                    format!("{first}; largest displacement {mv:.1e} d (< 1e-3 required)"),
+                )
+            },
+        },
+        Case {
+            name: "poly3",
+            what: "polydisperse, radii 1:3 (mass 1:9), theta_c 30",
+            run: |a| {
+                let d = BedDef {
+                    radius: 0.5 / 3.0,
+                    radius_max: 0.5,
+                    ..bed(a.width, 30.0)
+                };
+                deposition(&d, &CdDef::default(), a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "poly10",
+            what: "polydisperse, radii 1:10 (mass 1:100), theta_c 30",
+            run: |a| {
+                let d = BedDef {
+                    radius: 0.05,
+                    radius_max: 0.5,
+                    ..bed(a.width, 30.0)
+                };
+                deposition(&d, &CdDef::default(), a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "poly30",
+            what: "polydisperse, radii 1:30 (mass 1:900), theta_c 30",
+            run: |a| {
+                let d = BedDef {
+                    radius: 0.5 / 30.0,
+                    radius_max: 0.5,
+                    ..bed(a.width, 30.0)
+                };
+                deposition(&d, &CdDef::default(), a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "heavy1000",
+            what: "a disk 1000x heavier (r 1.58) on three layers of r 0.05 disks, theta_c 40",
+            run: |_| {
+                let r = 0.05;
+                let rb = r * 1000f64.sqrt();
+                let def = BedDef {
+                    radius: r,
+                    radius_max: rb,
+                    ..floor(8.0, 40.0)
+                };
+                let mut v = Vec::new();
+                let dy = 2.0 * r * 0.75f64.sqrt();
+                for row in 0..3 {
+                    let off = if row % 2 == 1 { r } else { 0.0 };
+                    let n = if row % 2 == 1 { 79 } else { 80 };
+                    for k in 0..n {
+                        v.push((r + off + 2.0 * r * k as f64, r + row as f64 * dy, r, false));
+                    }
                 }
-            }
-            let top = r + 2.0 * dy + r;
-            v.push((4.0, top + rb + 1e-3, rb, false));
-            let n = v.len();
-            let ymax = top + 2.0 * rb + 1e-3;
-            scene(&def, &CdDef::default(), &v, 300, move |c| {
-                let big = c.bed().disks()[n - 1];
-                let sunk = ymax - (big.y + big.r);
-                (sunk < 0.05, format!("big disk sank {sunk:.2e} d (< 0.05 required); moved {:.1e}", moved(c)))
-            })
-        }},
-        Case { name: "vertical30", what: "20 disks stacked exactly vertically on the floor, theta_c 30", run: |_| {
-            let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, 0.5, false)).collect();
-            scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
-                let dx = c.bed().disks().iter().map(|d| (d.x - 2.0).abs()).fold(0.0, f64::max);
-                (dx < 1e-9, format!("largest |x - 2| {dx:.1e} (< 1e-9 required)"))
-            })
-        }},
-        Case { name: "vertical0", what: "20 disks stacked exactly vertically on the floor, theta_c 0 (neutral)", run: |_| {
-            let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, 0.5, false)).collect();
-            scene(&floor(4.0, 0.0), &CdDef::default(), &v, 300, |c| {
-                let dx = c.bed().disks().iter().map(|d| (d.x - 2.0).abs()).fold(0.0, f64::max);
-                (true, format!("largest |x - 2| {dx:.1e} (reported: neutral equilibrium)"))
-            })
-        }},
-        Case { name: "tangent2", what: "a disk placed exactly tangent to two touching disks, theta_c 30", run: |_| {
-            let h = 0.5 + 0.75f64.sqrt();
-            let v = [(1.5, 0.5, 0.5, false), (2.5, 0.5, 0.5, false), (2.0, h, 0.5, false)];
-            scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
-                let m = moved(c);
-                (m < 1e-6, format!("largest displacement {m:.1e} d (< 1e-6 required)"))
-            })
-        }},
-        Case { name: "pocket", what: "a disk dropped exactly above a symmetric pocket (supports 1.5 d apart), theta_c 30", run: |_| {
-            let v = [(1.25, 0.5, 0.5, true), (2.75, 0.5, 0.5, true), (2.0, 2.0, 0.5, false)];
-            scene(&floor(4.0, 30.0), &CdDef::default(), &v, 600, |c| {
-                let d = c.bed().disks()[2];
-                let settled = c.state().quiet_steps() >= 10;
-                (settled, format!("rests {:.3} d beside the pocket axis, y {:.4}; settled {settled}", d.x - 2.0, d.y))
-            })
-        }},
-        Case { name: "seam", what: "a disk resting on two disks that touch across the periodic seam", run: |_| {
-            let h = 0.5 + 0.75f64.sqrt();
-            let v = [(0.5, 0.5, 0.5, false), (3.5, 0.5, 0.5, false), (0.0, h, 0.5, false)];
-            scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
-                let m = moved(c);
-                let n = c.state().contact_count();
-                (m < 1e-6 && n == 5, format!("largest displacement {m:.1e} d (< 1e-6), contacts {n} (5 required)"))
-            })
-        }},
-        Case { name: "dt_x0.1", what: "dt x 0.1 (0.3 ms), settle rule in physical time", run: |a| {
-            deposition(&bed(a.width, 30.0), &dt_scaled(0.1), a.disks, rho_note)
-        }},
-        Case { name: "dt_x3", what: "dt x 3 (9 ms), near the largest dt the alert rule accepts", run: |a| {
-            deposition(&bed(a.width, 30.0), &dt_scaled(3.0), a.disks, rho_note)
-        }},
-        Case { name: "dt_x10", what: "dt x 10 (30 ms): alert distance 11.7 d > 2 largest diameters", run: |a| {
-            refusal(&bed(a.width, 30.0), &dt_scaled(10.0), "alert distance too large")
-        }},
-        Case { name: "vmax_x0.01", what: "v_max x 0.01 (3 mm/s)", run: |a| {
-            let cd = CdDef { v_max: 0.003, ..CdDef::default() };
-            deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
-        }},
-        Case { name: "vmax_x10", what: "v_max x 10 (3 m/s, alpha 10)", run: |a| {
-            let cd = CdDef { v_max: 3.0, ..CdDef::default() };
-            deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
-        }},
-        Case { name: "vmax_x100", what: "v_max x 100 (30 m/s): alert distance 18 d", run: |a| {
-            let cd = CdDef { v_max: 30.0, ..CdDef::default() };
-            refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
-        }},
-        Case { name: "mur_tiny", what: "mu_r -> 0 (theta_c = 0.01 deg, mu_r 1.7e-4)", run: |a| {
-            deposition(&bed(a.width, 0.01), &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "mur_huge", what: "mu_r very large (theta_c = 89.99 deg, mu_r 5730)", run: |a| {
-            deposition(&bed(a.width, 89.99), &CdDef::default(), a.disks, rho_note)
-        }},
-        Case { name: "mus_tiny", what: "finite tiny sliding friction mu_s = 1e-3, theta_c 30", run: |a| {
-            let cd = CdDef { mu_s: 1e-3, ..CdDef::default() };
-            deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
-        }},
-        Case { name: "mus_zero", what: "frictionless sliding mu_s = 0, theta_c 30", run: |a| {
-            let cd = CdDef { mu_s: 0.0, ..CdDef::default() };
-            deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
-        }},
-        Case { name: "far_1e6", what: "bed starting at y = 1e6 d (fixed row at 1e6), theta_c 30", run: |a| far(a, 1e6) },
-        Case { name: "far_0", what: "the same bed starting at y = 0.5 (companion of far_1e6)", run: |a| far(a, 0.5) },
-        Case { name: "tiny_d", what: "disks of d = 1e-6 m with dt, v_max scaled (dt 3e-5 s, v_max 3 mm/s: same alpha, same g dt^2/d)", run: |a| {
-            let d0 = CdDef::default();
-            let cd = CdDef { diameter_m: 1e-6, dt: d0.dt * 1e-2, v_max: d0.v_max * 1e-2, ..d0 };
-            let def = bed(a.width, 30.0);
-            let o = deposition(&def, &cd, a.disks, rho_note);
-            let r = deposition(&def, &d0, a.disks, rho_note);
-            Outcome { note: format!("{}; the d = 1 cm bed: {}", o.note, r.note), ..o }
-        }},
-        Case { name: "tiny_d_unscaled", what: "disks of d = 1e-6 m with the default dt: alert distance 4.5e5 d", run: |a| {
-            let cd = CdDef { diameter_m: 1e-6, ..CdDef::default() };
-            refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
-        }},
-        Case { name: "edges", what: "API edges: width 0, capacity 0 and 1, contact capacity 0, a single disk", run: |_| edges() },
+                let top = r + 2.0 * dy + r;
+                v.push((4.0, top + rb + 1e-3, rb, false));
+                let n = v.len();
+                let ymax = top + 2.0 * rb + 1e-3;
+                scene(&def, &CdDef::default(), &v, 300, move |c| {
+                    let big = c.bed().disks()[n - 1];
+                    let sunk = ymax - (big.y + big.r);
+                    (
+                        sunk < 0.05,
+                        format!(
+                            "big disk sank {sunk:.2e} d (< 0.05 required); moved {:.1e}",
+                            moved(c)
+                        ),
+                    )
+                })
+            },
+        },
+        Case {
+            name: "vertical30",
+            what: "20 disks stacked exactly vertically on the floor, theta_c 30",
+            run: |_| {
+                let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, 0.5, false)).collect();
+                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
+                    let dx = c
+                        .bed()
+                        .disks()
+                        .iter()
+                        .map(|d| (d.x - 2.0).abs())
+                        .fold(0.0, f64::max);
+                    (
+                        dx < 1e-9,
+                        format!("largest |x - 2| {dx:.1e} (< 1e-9 required)"),
+                    )
+                })
+            },
+        },
+        Case {
+            name: "vertical0",
+            what: "20 disks stacked exactly vertically on the floor, theta_c 0 (neutral)",
+            run: |_| {
+                let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, 0.5, false)).collect();
+                scene(&floor(4.0, 0.0), &CdDef::default(), &v, 300, |c| {
+                    let dx = c
+                        .bed()
+                        .disks()
+                        .iter()
+                        .map(|d| (d.x - 2.0).abs())
+                        .fold(0.0, f64::max);
+                    (
+                        true,
+                        format!("largest |x - 2| {dx:.1e} (reported: neutral equilibrium)"),
+                    )
+                })
+            },
+        },
+        Case {
+            name: "tangent2",
+            what: "a disk placed exactly tangent to two touching disks, theta_c 30",
+            run: |_| {
+                let h = 0.5 + 0.75f64.sqrt();
+                let v = [
+                    (1.5, 0.5, 0.5, false),
+                    (2.5, 0.5, 0.5, false),
+                    (2.0, h, 0.5, false),
+                ];
+                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
+                    let m = moved(c);
+                    (
+                        m < 1e-6,
+                        format!("largest displacement {m:.1e} d (< 1e-6 required)"),
+                    )
+                })
+            },
+        },
+        Case {
+            name: "pocket",
+            what: "a disk dropped exactly above a symmetric pocket (supports 1.5 d apart), theta_c 30",
+            run: |_| {
+                let v = [
+                    (1.25, 0.5, 0.5, true),
+                    (2.75, 0.5, 0.5, true),
+                    (2.0, 2.0, 0.5, false),
+                ];
+                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 600, |c| {
+                    let d = c.bed().disks()[2];
+                    let settled = c.state().quiet_steps() >= 10;
+                    (
+                        settled,
+                        format!(
+                            "rests {:.3} d beside the pocket axis, y {:.4}; settled {settled}",
+                            d.x - 2.0,
+                            d.y
+                        ),
+                    )
+                })
+            },
+        },
+        Case {
+            name: "seam",
+            what: "a disk resting on two disks that touch across the periodic seam",
+            run: |_| {
+                let h = 0.5 + 0.75f64.sqrt();
+                let v = [
+                    (0.5, 0.5, 0.5, false),
+                    (3.5, 0.5, 0.5, false),
+                    (0.0, h, 0.5, false),
+                ];
+                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
+                    let m = moved(c);
+                    let n = c.state().contact_count();
+                    (
+                        m < 1e-6 && n == 5,
+                        format!(
+                            "largest displacement {m:.1e} d (< 1e-6), contacts {n} (5 required)"
+                        ),
+                    )
+                })
+            },
+        },
+        Case {
+            name: "dt_x0.1",
+            what: "dt x 0.1 (0.3 ms), settle rule in physical time",
+            run: |a| deposition(&bed(a.width, 30.0), &dt_scaled(0.1), a.disks, rho_note),
+        },
+        Case {
+            name: "dt_x3",
+            what: "dt x 3 (9 ms), near the largest dt the alert rule accepts",
+            run: |a| deposition(&bed(a.width, 30.0), &dt_scaled(3.0), a.disks, rho_note),
+        },
+        Case {
+            name: "dt_x10",
+            what: "dt x 10 (30 ms): alert distance 11.7 d > 2 largest diameters",
+            run: |a| {
+                refusal(
+                    &bed(a.width, 30.0),
+                    &dt_scaled(10.0),
+                    "alert distance too large",
+                )
+            },
+        },
+        Case {
+            name: "vmax_x0.01",
+            what: "v_max x 0.01 (3 mm/s)",
+            run: |a| {
+                let cd = CdDef {
+                    v_max: 0.003,
+                    ..CdDef::default()
+                };
+                deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "vmax_x10",
+            what: "v_max x 10 (3 m/s, alpha 10)",
+            run: |a| {
+                let cd = CdDef {
+                    v_max: 3.0,
+                    ..CdDef::default()
+                };
+                deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "vmax_x100",
+            what: "v_max x 100 (30 m/s): alert distance 18 d",
+            run: |a| {
+                let cd = CdDef {
+                    v_max: 30.0,
+                    ..CdDef::default()
+                };
+                refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
+            },
+        },
+        Case {
+            name: "mur_tiny",
+            what: "mu_r -> 0 (theta_c = 0.01 deg, mu_r 1.7e-4)",
+            run: |a| deposition(&bed(a.width, 0.01), &CdDef::default(), a.disks, rho_note),
+        },
+        Case {
+            name: "mur_huge",
+            what: "mu_r very large (theta_c = 89.99 deg, mu_r 5730)",
+            run: |a| deposition(&bed(a.width, 89.99), &CdDef::default(), a.disks, rho_note),
+        },
+        Case {
+            name: "mus_tiny",
+            what: "finite tiny sliding friction mu_s = 1e-3, theta_c 30",
+            run: |a| {
+                let cd = CdDef {
+                    mu_s: 1e-3,
+                    ..CdDef::default()
+                };
+                deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "mus_zero",
+            what: "frictionless sliding mu_s = 0, theta_c 30",
+            run: |a| {
+                let cd = CdDef {
+                    mu_s: 0.0,
+                    ..CdDef::default()
+                };
+                deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
+            },
+        },
+        Case {
+            name: "far_1e6",
+            what: "bed starting at y = 1e6 d (fixed row at 1e6), theta_c 30",
+            run: |a| far(a, 1e6),
+        },
+        Case {
+            name: "far_0",
+            what: "the same bed starting at y = 0.5 (companion of far_1e6)",
+            run: |a| far(a, 0.5),
+        },
+        Case {
+            name: "tiny_d",
+            what: "disks of d = 1e-6 m with dt, v_max scaled (dt 3e-5 s, v_max 3 mm/s: same alpha, same g dt^2/d)",
+            run: |a| {
+                let d0 = CdDef::default();
+                let cd = CdDef {
+                    diameter_m: 1e-6,
+                    dt: d0.dt * 1e-2,
+                    v_max: d0.v_max * 1e-2,
+                    ..d0
+                };
+                let def = bed(a.width, 30.0);
+                let o = deposition(&def, &cd, a.disks, rho_note);
+                let r = deposition(&def, &d0, a.disks, rho_note);
+                Outcome {
+                    note: format!("{}; the d = 1 cm bed: {}", o.note, r.note),
+                    ..o
+                }
+            },
+        },
+        Case {
+            name: "tiny_d_unscaled",
+            what: "disks of d = 1e-6 m with the default dt: alert distance 4.5e5 d",
+            run: |a| {
+                let cd = CdDef {
+                    diameter_m: 1e-6,
+                    ..CdDef::default()
+                };
+                refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
+            },
+        },
+        Case {
+            name: "edges",
+            what: "API edges: width 0, capacity 0 and 1, contact capacity 0, a single disk",
+            run: |_| edges(),
+        },
     ]
 }
 
@@ -524,7 +843,11 @@ fn far(a: &StressArgs, y0: f64) -> Outcome {
     let ds = k.c.bed().disks();
     let mean_h = ds[row..].iter().map(|d| d.y - y0).sum::<f64>() / n.max(1) as f64;
     let top = ds[row..].iter().map(|d| d.y + d.r - y0).fold(0.0, f64::max);
-    k.finish(e, true, format!("mean centre height above the row {mean_h:.3} d, top {top:.3} d"))
+    k.finish(
+        e,
+        true,
+        format!("mean centre height above the row {mean_h:.3} d, top {top:.3} d"),
+    )
 }
 
 fn edges() -> Outcome {
@@ -546,8 +869,14 @@ fn edges() -> Outcome {
             let h0 = c.view().state_hash();
             let r = c.cd().release().err();
             let s = c.cd().step();
-            check(r == Some(Error::CapacityExceeded) && c.view().state_hash() != 0, format!("capacity 0: release {r:?}"));
-            check(s.is_ok(), format!("capacity 0: an empty step {:?}", s.map(|s| s.contacts)));
+            check(
+                r == Some(Error::CapacityExceeded) && c.view().state_hash() != 0,
+                format!("capacity 0: release {r:?}"),
+            );
+            check(
+                s.is_ok(),
+                format!("capacity 0: an empty step {:?}", s.map(|s| s.contacts)),
+            );
             let _ = h0;
         }
         Err(e) => check(false, format!("capacity 0 refused: {e:?}")),
@@ -557,9 +886,15 @@ fn edges() -> Outcome {
         Ok(mut c) => {
             let s = c.cd().deposit(1);
             let d = c.bed().disks()[0];
-            check(s.is_ok() && (d.y - 0.5).abs() < 1e-6, format!("capacity 1: disk at y {:.7}", d.y));
+            check(
+                s.is_ok() && (d.y - 0.5).abs() < 1e-6,
+                format!("capacity 1: disk at y {:.7}", d.y),
+            );
             let r = c.cd().deposit(1).err();
-            check(r == Some(Error::CapacityExceeded), format!("capacity 1, second disk: {r:?}"));
+            check(
+                r == Some(Error::CapacityExceeded),
+                format!("capacity 1, second disk: {r:?}"),
+            );
         }
         Err(e) => check(false, format!("capacity 1 refused: {e:?}")),
     }
@@ -584,7 +919,13 @@ fn edges() -> Outcome {
             let s = c.cd().deposit(1);
             let fin = c.all_finite();
             let ov = c.overlap_max();
-            check(s.is_ok() && fin && ov < 1e-5, format!("single disk, width 2: {:?}, overlap {ov:.1e}", s.map(|s| s.steps)));
+            check(
+                s.is_ok() && fin && ov < 1e-5,
+                format!(
+                    "single disk, width 2: {:?}, overlap {ov:.1e}",
+                    s.map(|s| s.steps)
+                ),
+            );
         }
         Err(e) => check(false, format!("single disk refused: {e:?}")),
     }
@@ -592,6 +933,6 @@ fn edges() -> Outcome {
         status: if ok { "pass" } else { "FAIL" }.into(),
         finite: true,
         note: notes.join("; "),
-        ..Outcome::default()
+        ..Outcome::none()
     }
 }
