@@ -1256,3 +1256,26 @@ fn c_soak_small_scene() {
         "{done}"
     );
 }
+
+#[test]
+fn c_edge_inputs_under_sanitizers() {
+    // Inputs at the edge of validity (issue 6): zero width, capacity 0 and 1, one disk.
+    let o = out("edge");
+    let exe = o.join("edge");
+    build(
+        &cc(),
+        C_FLAGS,
+        SANITIZE,
+        &root().join("tests/c_abi/edge.c"),
+        &exe,
+    );
+    let text = run_sanitized(&exe, &[]);
+    let last = text.lines().last().unwrap_or_default();
+    let n: usize = last
+        .strip_prefix("edge: ")
+        .and_then(|l| l.strip_suffix(" cases passed"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("unexpected end of output: {last}"));
+    assert_eq!(n, text.lines().filter(|l| l.starts_with("ok ")).count());
+    assert!(n >= 30, "only {n} cases ran");
+}
