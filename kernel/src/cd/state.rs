@@ -299,8 +299,9 @@ pub struct StepStats {
     /// Disks whose end-of-step speed exceeded v_max + g Δt and was scaled down to it (only
     /// after an unconverged solve; see `docs/cd.md`).
     pub clamped: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// Conjugate-gradient iterations of the Krylov corrections in this step (each costs about
+    /// two sweeps; `SolverDef::krylov`).
+    pub krylov_iterations: u32,
 }
 
 /// Everything a CD bed is besides its arrays.
@@ -374,6 +375,11 @@ impl CdState {
     /// Contacts in the last step's list.
     pub fn contact_count(&self) -> usize {
         self.n_contacts as usize
+    }
+    /// Disks whose body record is initialised (the length of `CdRef::bodies`; at most the
+    /// disk capacity in a consistent state).
+    pub fn body_count(&self) -> usize {
+        self.bodies_len as usize
     }
     /// Contact capacity.
     pub fn contact_capacity(&self) -> usize {
