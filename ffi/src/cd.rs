@@ -597,6 +597,9 @@ mod imp {
                     cold_max_sweeps: self.cold_max_sweeps,
                     krylov: self.krylov,
                     krylov_every: self.krylov_every,
+                    // Not in the C ABI yet (added to the kernel by the perf branch): the
+                    // kernel default.
+                    krylov_growth: SolverDef::default().krylov_growth,
                 },
                 settle: SettleDef {
                     speed: self.settle_speed,
