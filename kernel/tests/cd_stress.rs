@@ -478,17 +478,9 @@ fn deep_cold(cd: &CdDef) {
 }
 
 #[test]
-fn deep_ca_packing_is_held_by_cd_from_a_cold_start_with_krylov_every_10_sweeps() {
-    // The Krylov schedule before perf (e17f54f): a correction every 10 sweeps.
-    let mut cd = CdDef::default();
-    cd.solver.krylov_growth = 1;
-    deep_cold(&cd);
-}
-
-#[test]
-#[ignore = "fails on main since the perf merge (e17f54f, krylov_growth = 2): the cold step stops \
-            at 100000 sweeps with e_max 3e-4 (docs/stability.md); run with --ignored"]
 fn deep_ca_packing_is_held_by_cd_from_a_cold_start() {
+    // With krylov_growth = 2 (tried as a default, reverted) this cold step stopped at 100000
+    // sweeps with e_max 3e-4 (docs/stability.md).
     deep_cold(&CdDef::default());
 }
 

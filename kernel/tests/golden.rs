@@ -175,8 +175,8 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 /// the test prints the new constant, ready to paste (the commit says why).
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
-    hash: 0x67C1_3FC1_CAD4_C5AF,
-    snapshot_fnv: 0x0294_39F1_E13E_4289,
+    hash: 0x9405_778D_3001_3B6C,
+    snapshot_fnv: 0x5032_CA08_CFEB_D6E5,
 };
 
 /// Pinned values of the golden CD scene.

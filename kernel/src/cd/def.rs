@@ -88,11 +88,13 @@ pub struct SolverDef {
     /// Sweeps before the first Krylov correction of a step (default 10, >= 1).
     pub krylov_every: u32,
     /// Growth of the interval between Krylov corrections: after each correction the interval
-    /// is multiplied by this factor (default 2, >= 1; 1 = every `krylov_every` sweeps), so the
+    /// is multiplied by this factor (default 1 = every `krylov_every` sweeps; >= 1); with 2 the
     /// corrections come at sweeps 10, 30, 70, 150, ... A step whose residual plateaus because
     /// its sub-problem has no exact solution (see `docs/cd.md`, §10) then stops paying up to
     /// 1000 conjugate-gradient iterations every 10 sweeps, while the welded trees that need
-    /// the correction get it early.
+    /// the correction get it early. Not the default: at tolerance 1e-6 it left a cold 500-disk
+    /// CA packing unconverged after 100000 sweeps and multiplied the unconverged steps of a
+    /// θc = 90° deposition (`docs/stability.md`).
     pub krylov_growth: u32,
 }
 
@@ -109,7 +111,7 @@ impl Default for SolverDef {
             cold_max_sweeps: 100_000,
             krylov: 1000,
             krylov_every: 10,
-            krylov_growth: 2,
+            krylov_growth: 1,
         }
     }
 }
