@@ -63,7 +63,8 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_BAND_STANDARD = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_BAND_BOTTOM70 = 1_c_int32_t
 
-    !> GbRollingRadius, GbSweepOrder: values of GbCdDef%rolling_radius and GbCdDef%order.
+    !> GbRollingRadius, GbSweepOrder, GbClosingLaw: values of GbCdDef%rolling_radius,
+    !> GbCdDef%order and GbCdDef%closing.
     integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_CANDIDATE = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_REDUCED = 1_c_int32_t
     integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_MEAN = 2_c_int32_t
@@ -71,6 +72,8 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_FORWARD = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_ALTERNATING = 1_c_int32_t
     integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_SHUFFLED = 2_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_CLOSING_LAW_FRICTIONLESS = 0_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_CLOSING_LAW_FULL = 1_c_int32_t
 
     !> Everything a bed is made from; get one from gb_bed_def_default() (units: diameters,
     !> degrees; see granbed.h for ranges and defaults).
@@ -177,6 +180,9 @@ module granbed
         integer(c_int32_t) :: relax_max_steps
         integer(c_int32_t) :: krylov_growth
         real(c_double) :: touch
+        real(c_double) :: projection
+        integer(c_int32_t) :: projection_sweeps
+        integer(c_int32_t) :: closing
         integer(c_int32_t) :: cookie
     end type GbCdDef
 

@@ -290,6 +290,32 @@ typedef uint32_t GbSweepOrder;
 #endif // __cplusplus
 
 /**
+ * Law of a contact in the step in which it closes (values of `GbCdDef::closing`; the
+ * kernel's `ClosingLaw`).
+ */
+enum GbClosingLaw
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    /**
+     * Normal only in the closing step; the full law from the next step (default).
+     */
+    GB_CLOSING_LAW_FRICTIONLESS = 0,
+    /**
+     * The contact's full law from the first step.
+     */
+    GB_CLOSING_LAW_FULL = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GbClosingLaw GbClosingLaw;
+#else
+typedef uint32_t GbClosingLaw;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A bed placed by `gb_bed_init()` in memory the caller owns. Opaque: use it only through
  * `GbBed*` pointers returned by `gb_bed_init()`.
  */
@@ -602,7 +628,7 @@ typedef struct GbCdDef {
      */
     double max_factor;
     /**
-     * Solver: relaxation omega (default 1; in (0, 2)).
+     * Solver: relaxation omega (default 1; in [0.1, 1.9]).
      */
     double relaxation;
     /**
@@ -658,7 +684,7 @@ typedef struct GbCdDef {
      */
     uint32_t relax_max_steps;
     /**
-     * Solver: growth factor of the interval between Krylov corrections (default 2; >= 1;
+     * Solver: growth factor of the interval between Krylov corrections (default 1; >= 1;
      * 1 = every `krylov_every` sweeps).
      */
     uint32_t krylov_growth;
@@ -667,6 +693,21 @@ typedef struct GbCdDef {
      * (default 1e-6; [0, 1e-2]; `docs/cd.md`).
      */
     double touch;
+    /**
+     * Position-projection band relative to r_a + r_b: after each step, loaded contacts open
+     * by at most this much are closed and overlaps removed along the normals (default 1e-2;
+     * [0, 0.1]; 0 = off; `docs/cd.md`).
+     */
+    double projection;
+    /**
+     * Solver: most sweeps of the position projection per step (default 20; >= 1).
+     */
+    uint32_t projection_sweeps;
+    /**
+     * Law of a closing contact, a `GbClosingLaw` value (default
+     * `GB_CLOSING_LAW_FRICTIONLESS`).
+     */
+    uint32_t closing;
     /**
      * Set by `gb_cd_def_default()`; leave it alone. Any other value gives
      * `GB_STATUS_UNINITIALIZED_DEF`.

@@ -57,6 +57,17 @@ pub enum GbSweepOrder {
     Shuffled = 2,
 }
 
+/// Law of a contact in the step in which it closes (values of `GbCdDef::closing`; the
+/// kernel's `ClosingLaw`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GbClosingLaw {
+    /// Normal only in the closing step; the full law from the next step (default).
+    Frictionless = 0,
+    /// The contact's full law from the first step.
+    Full = 1,
+}
+
 /// Everything the contact-dynamics model needs besides the `GbBedDef` (which gives the
 /// geometry, the boundaries, the seed and theta_c, mu_r = tan theta_c). Get one from
 /// `gb_cd_def_default()`, then change fields. Units and ranges: `docs/cd.md`, section 2 (the
@@ -86,7 +97,7 @@ pub struct GbCdDef {
     pub tolerance: f64,
     /// Solver: per-contact bound as a multiple of `tolerance` (default 1; > 0, INFINITY = off).
     pub max_factor: f64,
-    /// Solver: relaxation omega (default 1; in (0, 2)).
+    /// Solver: relaxation omega (default 1; in [0.1, 1.9]).
     pub relaxation: f64,
     /// Settling: speed threshold as a fraction of v_max (default 0.01; in (0, 1]).
     pub settle_speed: f64,
@@ -114,12 +125,21 @@ pub struct GbCdDef {
     pub settle_max_steps: u32,
     /// Settling: step cap of a relaxation (default 20000; >= 1).
     pub relax_max_steps: u32,
-    /// Solver: growth factor of the interval between Krylov corrections (default 2; >= 1;
+    /// Solver: growth factor of the interval between Krylov corrections (default 1; >= 1;
     /// 1 = every `krylov_every` sweeps).
     pub krylov_growth: u32,
     /// Touch dead zone relative to r_a + r_b: contacts closer than this count as closed
     /// (default 1e-6; [0, 1e-2]; `docs/cd.md`).
     pub touch: f64,
+    /// Position-projection band relative to r_a + r_b: after each step, loaded contacts open
+    /// by at most this much are closed and overlaps removed along the normals (default 1e-2;
+    /// [0, 0.1]; 0 = off; `docs/cd.md`).
+    pub projection: f64,
+    /// Solver: most sweeps of the position projection per step (default 20; >= 1).
+    pub projection_sweeps: u32,
+    /// Law of a closing contact, a `GbClosingLaw` value (default
+    /// `GB_CLOSING_LAW_FRICTIONLESS`).
+    pub closing: u32,
     /// Set by `gb_cd_def_default()`; leave it alone. Any other value gives
     /// `GB_STATUS_UNINITIALIZED_DEF`.
     pub cookie: u32,
@@ -345,8 +365,8 @@ mod imp {
     use crate::ptr;
     use core::mem::{align_of, size_of};
     use kernel::cd::{
-        Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, ContactForce, RelaxSummary,
-        RollingRadius, RunSummary, SettleDef, Slot, SolverDef, StepStats, SweepOrder,
+        Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, ClosingLaw, ContactForce,
+        RelaxSummary, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, StepStats, SweepOrder,
     };
     use kernel::{BedDef, BedMut, BedRef, BedState, CdDef, Disk};
 
@@ -560,6 +580,12 @@ mod imp {
                 relax_max_steps: t.relax_max_steps,
                 krylov_growth: s.krylov_growth,
                 touch: d.touch,
+                projection: d.projection,
+                projection_sweeps: s.projection_sweeps,
+                closing: match d.closing {
+                    ClosingLaw::Frictionless => GbClosingLaw::Frictionless as u32,
+                    ClosingLaw::Full => GbClosingLaw::Full as u32,
+                },
                 cookie: CD_DEF_COOKIE,
             }
         }
@@ -583,6 +609,11 @@ mod imp {
                 2 => SweepOrder::Shuffled,
                 _ => return Err(GbStatus::InvalidEnum),
             };
+            let closing = match self.closing {
+                0 => ClosingLaw::Frictionless,
+                1 => ClosingLaw::Full,
+                _ => return Err(GbStatus::InvalidEnum),
+            };
             Ok(CdDef {
                 diameter_m: self.diameter_m,
                 gravity: self.gravity,
@@ -595,6 +626,8 @@ mod imp {
                 alert_margin: self.alert_margin,
                 push_out: self.push_out,
                 touch: self.touch,
+                projection: self.projection,
+                closing,
                 solver: SolverDef {
                     tolerance: self.tolerance,
                     max_factor: self.max_factor,
@@ -607,6 +640,7 @@ mod imp {
                     krylov: self.krylov,
                     krylov_every: self.krylov_every,
                     krylov_growth: self.krylov_growth,
+                    projection_sweeps: self.projection_sweeps,
                 },
                 settle: SettleDef {
                     speed: self.settle_speed,
@@ -1151,6 +1185,9 @@ pub extern "C" fn gb_cd_def_default() -> GbCdDef {
             relax_max_steps: 0,
             krylov_growth: 0,
             touch: 0.0,
+            projection: 0.0,
+            projection_sweeps: 0,
+            closing: 0,
             cookie: 0,
         }
     }

@@ -97,7 +97,7 @@ assert_offset!(GbMetrics, counters, 256);
 assert_offset!(GbMetrics, band_valid, 320);
 assert_offset!(GbMetrics, reserved, 324);
 
-assert_size!(GbCdDef, 176);
+assert_size!(GbCdDef, 192);
 assert_offset!(GbCdDef, diameter_m, 0);
 assert_offset!(GbCdDef, gravity, 8);
 assert_offset!(GbCdDef, dt, 16);
@@ -125,7 +125,10 @@ assert_offset!(GbCdDef, settle_max_steps, 148);
 assert_offset!(GbCdDef, relax_max_steps, 152);
 assert_offset!(GbCdDef, krylov_growth, 156);
 assert_offset!(GbCdDef, touch, 160);
-assert_offset!(GbCdDef, cookie, 168);
+assert_offset!(GbCdDef, projection, 168);
+assert_offset!(GbCdDef, projection_sweeps, 176);
+assert_offset!(GbCdDef, closing, 180);
+assert_offset!(GbCdDef, cookie, 184);
 
 assert_size!(GbStepStats, 72);
 assert_offset!(GbStepStats, residual, 0);

@@ -175,8 +175,8 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 /// the test prints the new constant, ready to paste (the commit says why).
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
-    hash: 0x9405_778D_3001_3B6C,
-    snapshot_fnv: 0x5032_CA08_CFEB_D6E5,
+    hash: 0x8FE6_E487_CFCE_4CB0,
+    snapshot_fnv: 0xA0E9_5759_CF8A_BF13,
 };
 
 /// Pinned values of the golden CD scene.
@@ -209,13 +209,13 @@ fn golden_cd() -> cd_common::HeapCd {
 }
 
 /// FNV-1a 64 of the CD snapshot of `v` (the snapshot length is checked against the format:
-/// 540 fixed bytes, 24 per disk, 56 per body, 64 per contact, 8 of checksum).
+/// 556 fixed bytes, 24 per disk, 56 per body, 64 per contact, 8 of checksum).
 #[cfg(all(feature = "cd", feature = "snapshot"))]
 fn cd_snapshot_fnv(v: &granbed::CdRef<'_>) -> u64 {
     let mut buf = vec![0u8; granbed::cd::snapshot::size(v)];
     let n = granbed::cd::snapshot::save(v, &mut buf).unwrap();
     let (len, contacts) = (v.bed().disks().len(), v.contacts().len());
-    assert_eq!(n, 540 + 80 * len + 64 * contacts + 8);
+    assert_eq!(n, 556 + 80 * len + 64 * contacts + 8);
     let mut f: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in &buf[..n] {
         f ^= b as u64;

@@ -70,7 +70,7 @@
     OFFSET(GbMetrics, counters, 256)            \
     OFFSET(GbMetrics, band_valid, 320)          \
     OFFSET(GbMetrics, reserved, 324)            \
-    SIZE(GbCdDef, 176)                          \
+    SIZE(GbCdDef, 192)                          \
     OFFSET(GbCdDef, diameter_m, 0)              \
     OFFSET(GbCdDef, gravity, 8)                 \
     OFFSET(GbCdDef, dt, 16)                     \
@@ -98,7 +98,10 @@
     OFFSET(GbCdDef, relax_max_steps, 152)       \
     OFFSET(GbCdDef, krylov_growth, 156)         \
     OFFSET(GbCdDef, touch, 160)                 \
-    OFFSET(GbCdDef, cookie, 168)                \
+    OFFSET(GbCdDef, projection, 168)            \
+    OFFSET(GbCdDef, projection_sweeps, 176)     \
+    OFFSET(GbCdDef, closing, 180)               \
+    OFFSET(GbCdDef, cookie, 184)                \
     SIZE(GbStepStats, 72)                       \
     OFFSET(GbStepStats, residual, 0)            \
     OFFSET(GbStepStats, residual_max, 8)        \

@@ -19,8 +19,8 @@
 use crate::error::CliError;
 use crate::heap::kernel_err;
 use granbed::cd::{
-    Body, CdContact, CdDef, CdLayout, CdMut, CdRef, CdState, RelaxSummary, RunSummary, Slot,
-    WALL_LEFT,
+    Body, CdContact, CdDef, CdLayout, CdMut, CdRef, CdState, ClosingLaw, RelaxSummary, RunSummary,
+    Slot, WALL_LEFT,
 };
 use granbed::{BedDef, BedMut, BedRef, BedState, Disk};
 
@@ -50,6 +50,40 @@ pub struct CdArgs {
     #[arg(long = "cd-settle-max-steps", value_name = "N", default_value_t = CdDef::default().settle.max_steps,
           value_parser = clap::value_parser!(u32).range(1..))]
     pub settle_max_steps: u32,
+    /// CD position-projection band relative to r_a + r_b (in [0, 0.1]; 0 = off, the
+    /// velocity-only scheme of granbed 0.1).
+    #[arg(long = "cd-projection", value_name = "BAND", default_value_t = CdDef::default().projection)]
+    pub projection: f64,
+    /// CD law of a contact in the step in which it closes.
+    #[arg(long = "cd-closing", value_name = "LAW", value_enum, default_value_t = Closing::from(CdDef::default().closing))]
+    pub closing: Closing,
+}
+
+/// `--cd-closing`: the kernel's `ClosingLaw`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Closing {
+    /// Normal only in the closing step, the full law afterwards (the default).
+    Frictionless,
+    /// The full law (no sliding, rolling friction) from the first step.
+    Full,
+}
+
+impl From<ClosingLaw> for Closing {
+    fn from(c: ClosingLaw) -> Self {
+        match c {
+            ClosingLaw::Frictionless => Closing::Frictionless,
+            ClosingLaw::Full => Closing::Full,
+        }
+    }
+}
+
+impl From<Closing> for ClosingLaw {
+    fn from(c: Closing) -> Self {
+        match c {
+            Closing::Frictionless => ClosingLaw::Frictionless,
+            Closing::Full => ClosingLaw::Full,
+        }
+    }
 }
 
 impl Default for CdArgs {
@@ -68,6 +102,8 @@ impl CdArgs {
             v_max: d.v_max,
             max_sweeps: d.solver.max_sweeps,
             settle_max_steps: d.settle.max_steps,
+            projection: d.projection,
+            closing: d.closing.into(),
         }
     }
 
@@ -79,6 +115,8 @@ impl CdArgs {
         d.v_max = self.v_max;
         d.solver.max_sweeps = self.max_sweeps;
         d.settle.max_steps = self.settle_max_steps;
+        d.projection = self.projection;
+        d.closing = self.closing.into();
         d
     }
 
@@ -89,8 +127,13 @@ impl CdArgs {
             kernel_err(
                 &format!(
                     "CD parameters (--cd-tol {}, --cd-dt {}, --cd-vmax {}, --cd-max-sweeps {}, \
-                     --cd-settle-max-steps {})",
-                    self.tolerance, self.dt, self.v_max, self.max_sweeps, self.settle_max_steps
+                     --cd-settle-max-steps {}, --cd-projection {})",
+                    self.tolerance,
+                    self.dt,
+                    self.v_max,
+                    self.max_sweeps,
+                    self.settle_max_steps,
+                    self.projection
                 ),
                 e,
             )

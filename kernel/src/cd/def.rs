@@ -30,6 +30,19 @@ pub enum RollingRadius {
     Max,
 }
 
+/// Contact law of a *closing* contact: one that carried no load in the previous step and is
+/// still open (gap above the touch dead zone) at the step's predicted configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ClosingLaw {
+    /// Normal only (Signorini, no tangential impulse, no rolling couple) in the step in which
+    /// it closes; the contact's own law (no sliding, rolling friction) holds from the next step
+    /// on. A disk rolling without slip on one support can then close on a second one, which the
+    /// full law makes impossible (four velocity equations for three unknowns, `docs/cd.md` §5).
+    Frictionless,
+    /// The contact's own law from the first step (granbed 0.1 behaviour).
+    Full,
+}
+
 /// Order in which a Gauss–Seidel sweep visits the contacts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SweepOrder {
@@ -49,6 +62,15 @@ pub enum SweepOrder {
 /// other (fuzz finding F11: ω = 1e-309 gave overlaps of half a diameter in one step).
 pub const RELAXATION_MIN: f64 = 0.1;
 
+/// Largest relaxation ω [`SolverDef::relaxation`] accepts: over-relaxation converges only for
+/// ω < 2 and ever more slowly as ω nears 2; at ω = 1.999 a disk dropped on the floor overlapped
+/// it by 2.5e-3 d and at ω = 2 - ulp it fell 390 d through it (`tests/c_abi/cd_edge.c`,
+/// docs/stability.md finding 9), while ω <= 1.99 behaved.
+pub const RELAXATION_MAX: f64 = 1.9;
+
+/// Largest position-projection band [`CdDef::projection`] accepts, relative to r_a + r_b.
+pub const PROJECTION_MAX: f64 = 0.1;
+
 /// Options of the non-linear Gauss–Seidel solver (design note §4, §5, §10).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SolverDef {
@@ -64,7 +86,7 @@ pub struct SolverDef {
     /// unconverged; the step is still applied.
     pub max_sweeps: u32,
     /// Relaxation ω: P <- ω P_local + (1 - ω) P_old, then projected on the law's admissible
-    /// set (default 1, in [`RELAXATION_MIN`] = 0.1 ..< 2).
+    /// set (default 1, in [[`RELAXATION_MIN`], [`RELAXATION_MAX`]] = [0.1, 1.9]).
     pub relaxation: f64,
     /// Sweep order (default [`SweepOrder::Forward`]).
     pub order: SweepOrder,
@@ -96,6 +118,9 @@ pub struct SolverDef {
     /// CA packing unconverged after 100000 sweeps and multiplied the unconverged steps of a
     /// θc = 90° deposition (`docs/stability.md`).
     pub krylov_growth: u32,
+    /// Most Gauss–Seidel sweeps of the position projection (`CdDef::projection`) per step
+    /// (default 20, >= 1). The projection stops earlier when a sweep moves nothing.
+    pub projection_sweeps: u32,
 }
 
 impl Default for SolverDef {
@@ -112,6 +137,7 @@ impl Default for SolverDef {
             krylov: 1000,
             krylov_every: 10,
             krylov_growth: 1,
+            projection_sweeps: 20,
         }
     }
 }
@@ -189,6 +215,21 @@ pub struct CdDef {
     /// overlaps, of up to that size (the 1e-6 default matches the contact tolerance of
     /// `metrics`).
     pub touch: f64,
+    /// Position-projection band, relative to r_a + r_b (default 1e-2, finite, in
+    /// [0, [`PROJECTION_MAX`]]; 0 turns the projection off). After the positions are updated,
+    /// Gauss–Seidel sweeps on positions (at most `SolverDef::projection_sweeps`) move the disks
+    /// along the contact normals, in inverse proportion to their masses, so that every contact
+    /// that carries load and is open by at most this band closes and every overlap is removed
+    /// (a position-level projection separate from the velocity problem, in the spirit of
+    /// Siconos' combined-projection Moreau–Jean scheme and Box2D's position correction). With
+    /// it, a contact that carried load in the previous step and whose predicted gap is within
+    /// the band gets no gap term in q_n (target u_n = 0, as if touching): the curvature of
+    /// rolling opens such gaps of order ((1 - θ) Δt v)² / (r_a + r_b) every step, and closing
+    /// them at velocity level without slip has no solution while the disk sticks elsewhere
+    /// (`docs/cd.md` §5). Velocities are not changed by the projection.
+    pub projection: f64,
+    /// Law of a contact in the step in which it closes (default [`ClosingLaw::Frictionless`]).
+    pub closing: ClosingLaw,
     /// Solver options.
     pub solver: SolverDef,
     /// Settling and release options.
@@ -209,6 +250,8 @@ impl Default for CdDef {
             alert_margin: 0.02,
             push_out: 0.1,
             touch: 1e-6,
+            projection: 1e-2,
+            closing: ClosingLaw::Frictionless,
             solver: SolverDef::default(),
             settle: SettleDef::default(),
         }
@@ -250,6 +293,7 @@ impl CdDef {
             self.alert_margin,
             self.push_out,
             self.touch,
+            self.projection,
             s.tolerance,
             s.relaxation,
             t.speed,
@@ -261,6 +305,7 @@ impl CdDef {
         check(self.diameter_m > 0.0 && self.gravity > 0.0 && self.dt > 0.0)?;
         check(self.v_max > 0.0 && self.density > 0.0 && self.alert_margin >= 0.0)?;
         check(self.push_out >= 0.0 && (0.0..=1e-2).contains(&self.touch))?;
+        check((0.0..=PROJECTION_MAX).contains(&self.projection))?;
         check((0.5..=1.0).contains(&self.theta) && self.mu_s >= 0.0)?;
         // Coulomb sliding (finite mu_s) is compiled only with the `sliding` feature.
         if cfg!(not(feature = "sliding")) && self.mu_s != f64::INFINITY {
@@ -272,11 +317,12 @@ impl CdDef {
                 && s.cold_max_sweeps >= 1
                 && s.check_interval >= 1
                 && s.krylov_every >= 1
-                && s.krylov_growth >= 1,
+                && s.krylov_growth >= 1
+                && s.projection_sweeps >= 1,
         )?;
         // ω below RELAXATION_MIN turns the contact law off in practice (ω = 1e-309 let disks
         // fall through each other: fuzz finding F11).
-        check(s.relaxation >= RELAXATION_MIN && s.relaxation < 2.0)?;
+        check(s.relaxation >= RELAXATION_MIN && s.relaxation <= RELAXATION_MAX)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
         check(t.max_steps >= 1 && t.relax_max_steps >= 1 && t.release_gap >= 0.0)?;
         // Masses m = density π r² and inverse inertias 2 / (m r²) of the smallest, largest and
@@ -313,6 +359,8 @@ pub(crate) struct Units {
     pub push: f64,
     /// Touch dead zone, relative to r_a + r_b (`CdDef::touch`).
     pub touch: f64,
+    /// Position-projection band, relative to r_a + r_b (`CdDef::projection`).
+    pub projection: f64,
 }
 
 impl Units {
@@ -341,6 +389,7 @@ impl Units {
             mass_mean,
             push: cd.push_out * vmax,
             touch: cd.touch,
+            projection: cd.projection,
         }
     }
 }
@@ -415,6 +464,19 @@ mod tests {
         assert_eq!(bad(|d| d.touch = 0.1), Err(Error::InvalidArgument));
         assert_eq!(bad(|d| d.touch = f64::NAN), Err(Error::NonFinite));
         assert_eq!(bad(|d| d.touch = 1e-4), Ok(()));
+        assert_eq!(bad(|d| d.projection = -1e-9), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.projection = 0.2), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.projection = f64::NAN), Err(Error::NonFinite));
+        assert_eq!(bad(|d| d.projection = 0.0), Ok(()));
+        assert_eq!(
+            bad(|d| d.solver.projection_sweeps = 0),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(
+            bad(|d| d.solver.relaxation = 1.95),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(bad(|d| d.solver.relaxation = RELAXATION_MAX), Ok(()));
         // A step so long that a disk crosses two diameters: refused.
         assert_eq!(bad(|d| d.dt = 0.05), Err(Error::InvalidArgument));
         // A bad bed definition is reported as such.

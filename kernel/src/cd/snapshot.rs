@@ -39,7 +39,7 @@
 //! disk or contact places `CapacityExceeded`, storage shorter than its layout `StorageTooSmall`,
 //! and in every case the target storage is left untouched.
 
-use super::def::{CdDef, RollingRadius, SettleDef, SolverDef, SweepOrder, Units};
+use super::def::{CdDef, ClosingLaw, RollingRadius, SettleDef, SolverDef, SweepOrder, Units};
 use super::state::{
     Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, FLOOR, Slot, StepStats,
     WALL_LEFT, WALL_RIGHT,
@@ -55,7 +55,7 @@ use crate::storage::{BedMut, BedState, Counters, Disk, Fnv};
 pub const KIND_CD: u32 = 2;
 
 const BED_PAYLOAD: usize = 5 * 8 + 8 + 3 * 4 + 3 * 4 + 3 * 4 + 3 * 8 + 8 * 8;
-const DEF_PAYLOAD: usize = 15 * 8 + 12 * 4;
+const DEF_PAYLOAD: usize = 16 * 8 + 14 * 4;
 const STATE_PAYLOAD: usize = 6 * 4 + 8 + 8 * 8 + 5 * 8 + 8 * 4;
 const FIXED_PAYLOAD: usize = BED_PAYLOAD + DEF_PAYLOAD + STATE_PAYLOAD;
 const DISK_BYTES: usize = 24;
@@ -66,8 +66,9 @@ const CONTACT_BYTES: usize = 4 * 4 + 6 * 8;
 const LAYOUT: &str = "v1 cd: bed[width radius radius_max base_radius theta_c_deg:f64 seed:u64 grid_rows lateral \
 bottom:u32 capacity ncol nrow:u32 len n_base:u32 pad:u32 drop radius tie:u64 counters:8u64] \
 cddef[diameter_m gravity dt v_max theta density mu_s alert_margin push_out tolerance max_factor \
-relaxation speed release_gap touch:f64 rolling_radius max_sweeps order check_interval stall_sweeps \
-cold_max_sweeps krylov krylov_every steps max_steps relax_max_steps krylov_growth:u32] \
+relaxation speed release_gap touch projection:f64 rolling_radius max_sweeps order check_interval \
+stall_sweeps cold_max_sweeps krylov krylov_every steps max_steps relax_max_steps krylov_growth \
+projection_sweeps closing:u32] \
 state[contact_capacity n_contacts bodies_len contacts_needed quiet pad:u32 sweep:u64 \
 counters[steps sweeps unconverged stalled speed_clamps settle_cap_hits released \
 capacity_refusals]:u64 last[residual residual_max penetration_max kinetic_energy \
@@ -109,6 +110,8 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         alert_margin,
         push_out,
         touch,
+        projection,
+        closing,
         solver,
         settle,
     } = *d;
@@ -124,6 +127,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         krylov,
         krylov_every,
         krylov_growth,
+        projection_sweeps,
     } = solver;
     let SettleDef {
         speed,
@@ -148,6 +152,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         speed,
         release_gap,
         touch,
+        projection,
     ] {
         w.f64(v);
     }
@@ -162,6 +167,10 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         SweepOrder::Alternating => 1,
         SweepOrder::Shuffled => 2,
     };
+    let closing = match closing {
+        ClosingLaw::Frictionless => 0,
+        ClosingLaw::Full => 1,
+    };
     for v in [
         rr,
         max_sweeps,
@@ -175,17 +184,19 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         max_steps,
         relax_max_steps,
         krylov_growth,
+        projection_sweeps,
+        closing,
     ] {
         w.u32(v);
     }
 }
 
 fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
-    let mut f = [0.0f64; 15];
+    let mut f = [0.0f64; 16];
     for v in f.iter_mut() {
         *v = r.f64()?;
     }
-    let mut u = [0u32; 12];
+    let mut u = [0u32; 14];
     for v in u.iter_mut() {
         *v = r.u32()?;
     }
@@ -202,6 +213,11 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
         2 => SweepOrder::Shuffled,
         _ => return Err(Error::BadSnapshot),
     };
+    let closing = match u[13] {
+        0 => ClosingLaw::Frictionless,
+        1 => ClosingLaw::Full,
+        _ => return Err(Error::BadSnapshot),
+    };
     Ok(CdDef {
         diameter_m: f[0],
         gravity: f[1],
@@ -214,6 +230,8 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
         alert_margin: f[7],
         push_out: f[8],
         touch: f[14],
+        projection: f[15],
+        closing,
         solver: SolverDef {
             tolerance: f[9],
             max_factor: f[10],
@@ -226,6 +244,7 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
             krylov: u[6],
             krylov_every: u[7],
             krylov_growth: u[11],
+            projection_sweeps: u[12],
         },
         settle: SettleDef {
             speed: f[12],

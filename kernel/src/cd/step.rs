@@ -25,6 +25,7 @@
 //! 5. **Positions**: X_{k+1} = X_pred + θ h V_{k+1} (and the same for the rotation angle and the
 //!    displacement accumulators), x wrapped into [0, width), grid rebuilt, contacts stored.
 
+use super::def::ClosingLaw;
 use super::local::{Block, Case, Law, residual2, solve_prepared};
 use super::state::{CdContact, CdMut, FLOOR, Slot, StepStats, WALL_LEFT, WALL_RIGHT};
 use crate::def::{Bottom, Lateral};
@@ -112,6 +113,12 @@ pub(crate) fn law_for(
         }
     }
 }
+
+/// Law of a closing contact under [`ClosingLaw::Frictionless`]: normal only.
+const CLOSING_FRICTIONLESS: Law = Law {
+    k_roll: 0.0,
+    mu_s: 0.0,
+};
 
 /// Gap term of q_n: an open contact may close within the step, not beyond (LMGC90 IQS); an
 /// overlap is pushed out within the step, at most at the push-out speed; a touching contact
@@ -338,8 +345,22 @@ impl<'a> CdMut<'a> {
                 s.im_b = im_b;
                 s.ii_b = ii_b;
                 s.prep = Block::for_pair(im_a, ii_a, s.ra, im_b, ii_b, s.rb).prepare();
-                s.law = law_for(&cd, &u, s.b, s.ra, s.rb);
-                s.qgap = qgap_for(&u, s.gap, s.ra + if s.rb > 0.0 { s.rb } else { s.ra });
+                // A contact loaded in the previous step (warm-start P_n > 0) whose gap is within
+                // the projection band is treated as touching; the projection closes it after
+                // the step (`CdDef::projection`). A contact that carried no load and is open
+                // closes under `CdDef::closing`.
+                let rr = s.ra + if s.rb > 0.0 { s.rb } else { s.ra };
+                let loaded = s.p[0] > 0.0;
+                s.qgap = if loaded && s.gap.abs() <= u.projection * rr {
+                    0.0
+                } else {
+                    qgap_for(&u, s.gap, rr)
+                };
+                s.law = if !loaded && s.qgap > 0.0 && cd.closing == ClosingLaw::Frictionless {
+                    CLOSING_FRICTIONLESS
+                } else {
+                    law_for(&cd, &u, s.b, s.ra, s.rb)
+                };
             }
         }
         if k > cap_n { Err(k) } else { Ok(k) }
@@ -825,6 +846,75 @@ impl<'a> CdMut<'a> {
     }
 
     /// Positions, angles, grid, stored contacts and statistics.
+    /// Position projection (`CdDef::projection`): Gauss–Seidel sweeps over the contacts at the
+    /// end-of-step positions (before wrapping, so the image offsets hold). A contact that
+    /// carries load (P_n > 0) and is open by at most `projection (r_a + r_b)` is closed, and
+    /// every overlap is removed, by moving the two disks apart or together along their centre
+    /// line, in inverse proportion to their masses (a fixed disk does not move); contacts
+    /// within the touch dead zone are left alone, so a bed at rest is not moved at all. Stops
+    /// after a sweep that moved nothing, or after `SolverDef::projection_sweeps` sweeps.
+    /// Velocities are untouched: a projection of positions only, like Siconos'
+    /// `MoreauJeanCombinedProjectionOSI` / `MoreauJeanDirectProjectionOSI`, which handle position
+    /// drift apart from the velocity problem (design note §1).
+    fn project(&mut self, n: usize) {
+        let u = self.st.u;
+        let width = self.bed.st.def.width;
+        for _ in 0..self.st.def.solver.projection_sweeps {
+            let mut moved = false;
+            for s in &self.slots[..n] {
+                let da = self.bed.disks[s.a as usize];
+                let (gap, nx, ny, rr) = match s.b {
+                    WALL_LEFT => (da.x - da.r, 1.0, 0.0, 2.0 * da.r),
+                    WALL_RIGHT => (width - da.x - da.r, -1.0, 0.0, 2.0 * da.r),
+                    FLOOR => (da.y - da.r, 0.0, 1.0, 2.0 * da.r),
+                    b => {
+                        let db = self.bed.disks[b as usize];
+                        let dx = da.x - (db.x + s.off);
+                        let dy = da.y - db.y;
+                        let dist = libm::sqrt(dx * dx + dy * dy);
+                        if dist <= 1e-12 {
+                            continue;
+                        }
+                        (dist - da.r - db.r, dx / dist, dy / dist, da.r + db.r)
+                    }
+                };
+                let loaded = s.p[0] > 0.0;
+                if gap.abs() <= u.touch * rr {
+                    continue;
+                }
+                if (loaded && gap > u.projection * rr) || (!loaded && gap >= 0.0) {
+                    continue;
+                }
+                let (wa, wb) = if s.b_mobile != 0 {
+                    (s.im_a / (s.im_a + s.im_b), s.im_b / (s.im_a + s.im_b))
+                } else {
+                    (1.0, 0.0)
+                };
+                let c = -gap;
+                moved = true;
+                {
+                    let d = &mut self.bed.disks[s.a as usize];
+                    d.x += wa * c * nx;
+                    d.y += wa * c * ny;
+                    let b = &mut self.bodies[s.a as usize];
+                    b.ux += wa * c * nx;
+                    b.uy += wa * c * ny;
+                }
+                if s.b_mobile != 0 {
+                    let d = &mut self.bed.disks[s.b as usize];
+                    d.x -= wb * c * nx;
+                    d.y -= wb * c * ny;
+                    let b = &mut self.bodies[s.b as usize];
+                    b.ux -= wb * c * nx;
+                    b.uy -= wb * c * ny;
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+
     fn finish(
         &mut self,
         n: usize,
@@ -871,6 +961,9 @@ impl<'a> CdMut<'a> {
             let wr2 = b.w * b.w * d.r * d.r;
             ke += 0.5 * (v2 / im + b.w * b.w / ii);
             vmax2 = vmax2.max(v2).max(wr2);
+        }
+        if u.projection > 0.0 {
+            self.project(n);
         }
         // Overlaps at the end of the step, before wrapping (the image offsets are still valid).
         let disks = &*self.bed.disks;
