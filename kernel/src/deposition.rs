@@ -31,12 +31,22 @@
 //! Cost. Every query is a box of a few grid cells around the disk; the fall starts at the
 //! highest disk of the three columns below the drop and stops two rows under the best contact.
 //! The work per disk is bounded by the number of roll events, independent of the bed size.
+//!
+//! Measurement hook. Every safeguard branch (the [`TOUCH`] and [`GRAZE`] tolerances, the angle
+//! slack of a roll root, the direction-of-motion rule for a disk touching at the start of a
+//! roll) goes through a [`Guard`] type parameter. The deposition of [`crate::BedMut::deposit`]
+//! uses `Shipping`, a guard whose constants select the safeguards and whose `fire` is empty, so
+//! the compiled code is that of the functions without the hook (instruction counts under
+//! callgrind: `docs/accuracy.md`). The doc-hidden [`probe`] module, for
+//! `kernel/benches/deposition.rs` only, counts how often each branch fires and runs the same
+//! deposition with every safeguard replaced by the plain formula (tolerances zero).
 
 use crate::geometry::{circle_intersections, wrap, wrap_pos};
 use crate::grid::{Aabb, GridMut, GridRef, Scan};
 use crate::rng::Stream;
 use crate::storage::{BedMut, Counters, Disk};
 use core::f64::consts::FRAC_PI_2;
+use core::marker::PhantomData;
 use glam::DVec2;
 
 /// Relative tolerance for "touching now": centre distance <= (r_i + r_j)(1 + TOUCH).
@@ -51,6 +61,163 @@ pub const TOUCH: f64 = 1e-9;
 /// The largest overlap a pass can leave is GRAZE (r_i + r_j), far below the 1e-9 of the
 /// no-overlap tests.
 pub const GRAZE: f64 = 1e-12;
+
+/// A safeguard branch of the deposition, as counted by [`probe::Counts`].
+#[doc(hidden)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Site {
+    /// Fall: a disk with r_i + r_j (1 - GRAZE) <= |dx| < r_i + r_j passed (a grazing pass).
+    FallGraze = 0,
+    /// Fall after leaving a pivot: a landing accepted only within TOUCH above the start
+    /// height (disk or floor).
+    FallTouch = 1,
+    /// Roll: a disk counted as touching at the start only within the TOUCH band
+    /// (r_i + r_k < distance <= (r_i + r_k)(1 + TOUCH)).
+    RollTouchBand = 2,
+    /// Roll: a disk touching at the start (within TOUCH) towards which the disk moves: the
+    /// next contact at once, no root finding.
+    RollImmediate = 3,
+    /// Roll: a disk touching at the start that the disk moves away from: its root at the start
+    /// skipped (angle slack 1e-7).
+    RollAway = 4,
+    /// Roll: a path circle tangent to a contact circle within GRAZE (and meeting it) skipped:
+    /// a kiss, not a crossing.
+    RollGraze = 5,
+    /// Roll: a root accepted within the angle slack 1e-12 behind the start angle.
+    RollSlack = 6,
+    /// Roll: the floor or a wall touching at the start within TOUCH r.
+    RollFlatTouch = 7,
+    /// Stop rules: a neighbour, the floor or a wall counted as touching only within the TOUCH
+    /// band.
+    AssessBand = 8,
+    /// An exact apex landing (dx == 0): the roll direction drawn from the tie stream (a rule of
+    /// conventions.md, kept in both modes; counted only).
+    Tie = 9,
+}
+
+/// Number of [`Site`]s.
+#[doc(hidden)]
+pub const SITES: usize = 10;
+
+/// The safeguard hook of the deposition (module docs). `EXACT` selects the safeguards (else
+/// the plain formulas, tolerances zero), `COUNT` the counting in `fire`. Every item is
+/// associated (no receiver), so the closures of `roll` and `assess` capture nothing more than
+/// without the hook: a captured guard, even a zero-sized one, cost up to 1 % more
+/// instructions (callgrind).
+pub(crate) trait Guard {
+    /// The safeguards (`true`) or the plain formulas (`false`).
+    const EXACT: bool;
+    /// Whether `fire` counts (the extra tests are compiled only then).
+    const COUNT: bool;
+    /// A safeguard branch fired.
+    #[inline(always)]
+    fn fire(_site: Site) {}
+    /// [`TOUCH`], or 0 for the plain formulas.
+    #[inline(always)]
+    fn touch() -> f64 {
+        if Self::EXACT { TOUCH } else { 0.0 }
+    }
+    /// [`GRAZE`], or 0 for the plain formulas.
+    #[inline(always)]
+    fn graze() -> f64 {
+        if Self::EXACT { GRAZE } else { 0.0 }
+    }
+}
+
+/// The guard of the shipping deposition: the safeguards, no counting.
+pub(crate) struct Shipping;
+
+impl Guard for Shipping {
+    const EXACT: bool = true;
+    const COUNT: bool = false;
+}
+
+/// Doc-hidden measurement hooks for `kernel/benches/deposition.rs` (module docs): not part of
+/// the API, no stability promise.
+#[doc(hidden)]
+pub mod probe {
+    use super::{Guard, SITES, Site};
+    use crate::error::Error;
+    use crate::storage::BedMut;
+    use core::sync::atomic::{AtomicU32, Ordering};
+
+    /// The counters of the counting deposition: global, because the hook has no receiver (see
+    /// [`Guard`]); 32-bit so that they exist on every target, drained into [`Counts`] every 64
+    /// disks; relaxed loads and stores, so one counting deposition at a time.
+    static COUNTS: [AtomicU32; SITES] = [const { AtomicU32::new(0) }; SITES];
+
+    /// How often each [`Site`] fired in a [`Mode::Exact`] deposition.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct Counts {
+        n: [u64; SITES],
+    }
+
+    impl Counts {
+        /// The count of `site`.
+        pub fn get(&self, site: Site) -> u64 {
+            self.n[site as usize]
+        }
+    }
+
+    /// Which deposition to run.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Mode {
+        /// The shipping code, counting the safeguard branches.
+        Exact,
+        /// Every safeguard replaced by the plain formula: TOUCH, GRAZE and the angle slacks
+        /// zero, touching decided by the exact comparison, the start root of a touching disk
+        /// excluded by a strict `>`. Counts nothing.
+        Plain,
+    }
+
+    struct Counting;
+
+    impl Guard for Counting {
+        const EXACT: bool = true;
+        const COUNT: bool = true;
+        #[inline(always)]
+        fn fire(site: Site) {
+            let c = &COUNTS[site as usize];
+            c.store(c.load(Ordering::Relaxed).wrapping_add(1), Ordering::Relaxed);
+        }
+    }
+
+    struct Plain;
+
+    impl Guard for Plain {
+        const EXACT: bool = false;
+        const COUNT: bool = false;
+    }
+
+    /// [`BedMut::deposit`] in `mode`; returns how often each safeguard fired (all zero for
+    /// [`Mode::Plain`]).
+    pub fn deposit(bed: &mut BedMut<'_>, n: usize, mode: Mode) -> Result<Counts, Error> {
+        if n > bed.st.capacity as usize - bed.st.len as usize {
+            return Err(Error::CapacityExceeded);
+        }
+        for c in &COUNTS {
+            c.store(0, Ordering::Relaxed);
+        }
+        let mut out = Counts::default();
+        let mut left = n;
+        while left > 0 {
+            // 64 disks at most MAX_EVENTS events each, a few fires per event: no wrap.
+            let k = left.min(64);
+            for _ in 0..k {
+                match mode {
+                    Mode::Exact => super::deposit_one_with::<Counting>(bed)?,
+                    Mode::Plain => super::deposit_one_with::<Plain>(bed)?,
+                }
+            }
+            for (o, c) in out.n.iter_mut().zip(&COUNTS) {
+                *o += u64::from(c.load(Ordering::Relaxed));
+                c.store(0, Ordering::Relaxed);
+            }
+            left -= k;
+        }
+        Ok(out)
+    }
+}
 
 /// Events (landings and roll stops) after which a deposition is stopped where it is; only a
 /// degenerate loop could reach it, and it is counted in [`Counters::event_cap`].
@@ -112,8 +279,8 @@ struct Assess {
     local_min: bool,
 }
 
-/// Read-only geometry of the bed during one deposition.
-struct Ctx<'b> {
+/// Read-only geometry of the bed during one deposition, with its safeguard hook.
+struct Ctx<'b, G: Guard> {
     disks: &'b [Disk],
     grid: GridRef<'b>,
     width: f64,
@@ -122,9 +289,10 @@ struct Ctx<'b> {
     walls: bool,
     rmax: f64,
     theta_c: f64,
+    guard: PhantomData<G>,
 }
 
-impl<'b> Ctx<'b> {
+impl<'b, G: Guard> Ctx<'b, G> {
     /// Every periodic image of every disk in the box `b` (see [`GridRef::for_each_image`]).
     #[inline]
     fn near(&self, p: DVec2, b: Aabb, reach: f64, f: impl FnMut(DVec2, f64, u32)) {
@@ -136,7 +304,10 @@ impl<'b> Ctx<'b> {
     fn fall(&self, x: f64, y_start: f64, r: f64, exclude: Option<Obs>) -> Option<(DVec2, Obs)> {
         let mut best_y = f64::NEG_INFINITY;
         let mut best: Option<Obs> = None;
-        if self.floor && r <= y_start + TOUCH * r {
+        if self.floor && r <= y_start + G::touch() * r {
+            if G::COUNT && r > y_start {
+                G::fire(Site::FallTouch);
+            }
             best_y = r;
             best = Some(Obs::Floor);
         }
@@ -158,9 +329,15 @@ impl<'b> Ctx<'b> {
                     x - d.x
                 };
                 let rr = r + d.r;
-                if dx.abs() < rr * (1.0 - GRAZE) {
+                if G::COUNT && dx.abs() < rr && dx.abs() >= rr * (1.0 - GRAZE) {
+                    G::fire(Site::FallGraze);
+                }
+                if dx.abs() < rr * (1.0 - G::graze()) {
                     let yc = d.y + libm::sqrt(rr * rr - dx * dx);
-                    if yc <= y_start + TOUCH * rr && yc > *best_y {
+                    if G::COUNT && yc > y_start && yc <= y_start + TOUCH * rr && yc > *best_y {
+                        G::fire(Site::FallTouch);
+                    }
+                    if yc <= y_start + G::touch() * rr && yc > *best_y {
                         let o = Obs::Disk {
                             k,
                             c: DVec2::new(x - dx, d.y),
@@ -222,9 +399,20 @@ impl<'b> Ctx<'b> {
                 }
                 let rik = r + rk;
                 let dp = p - ck;
-                let touching = dp.length_squared() <= (rik * (1.0 + TOUCH)) * (rik * (1.0 + TOUCH));
+                let touching =
+                    dp.length_squared() <= (rik * (1.0 + G::touch())) * (rik * (1.0 + G::touch()));
+                if G::COUNT && touching && dp.length_squared() > rik * rik {
+                    G::fire(Site::RollTouchBand);
+                }
                 if touching {
                     let rate = dp.dot(tan0);
+                    if G::COUNT {
+                        G::fire(if rate < 0.0 {
+                            Site::RollImmediate
+                        } else {
+                            Site::RollAway
+                        });
+                    }
                     if rate < 0.0 {
                         if immediate.is_none_or(|(best_rate, _)| rate < best_rate) {
                             immediate = Some((rate, o));
@@ -235,17 +423,35 @@ impl<'b> Ctx<'b> {
                 // A path circle tangent to k's contact circle only kisses it (no crossing); its
                 // root is smeared by sqrt(eps) R, so it is a grazing pass, as in the fall.
                 let dc = (ck - cj).length();
-                if rr + rik - dc <= GRAZE * (rr + rik)
-                    || dc - (rr - rik).abs() <= GRAZE * (rr + rik)
+                if rr + rik - dc <= G::graze() * (rr + rik)
+                    || dc - (rr - rik).abs() <= G::graze() * (rr + rik)
                 {
+                    // Counted only where the plain test would find roots (the circles meet).
+                    if G::COUNT && dc <= rr + rik && dc >= (rr - rik).abs() {
+                        G::fire(Site::RollGraze);
+                    }
                     return;
                 }
                 if let Some(roots) = circle_intersections(cj, rr, ck, rik) {
                     for q in roots {
                         let a = angle(q);
                         // A touching disk we move away from: its root at the start is not a contact.
-                        let lo = if touching { a0 + 1e-7 } else { a0 - 1e-12 };
-                        if a >= lo && a <= FRAC_PI_2 && a < best_a {
+                        // (Plain formulas: no slack, the start root itself excluded when touching.)
+                        let lo = match (G::EXACT, touching) {
+                            (true, true) => a0 + 1e-7,
+                            (true, false) => a0 - 1e-12,
+                            (false, _) => a0,
+                        };
+                        let ahead = if !G::EXACT && touching {
+                            a > lo
+                        } else {
+                            a >= lo
+                        };
+                        if G::COUNT && !touching && a < a0 && ahead && a <= FRAC_PI_2 && a < best_a
+                        {
+                            G::fire(Site::RollSlack);
+                        }
+                        if ahead && a <= FRAC_PI_2 && a < best_a {
                             best_a = a;
                             best = Some((q, o));
                         }
@@ -254,7 +460,10 @@ impl<'b> Ctx<'b> {
             },
         );
         if self.floor {
-            if p.y - r <= TOUCH * r && tan0.y < 0.0 {
+            if p.y - r <= G::touch() * r && tan0.y < 0.0 {
+                if G::COUNT && p.y - r > 0.0 {
+                    G::fire(Site::RollFlatTouch);
+                }
                 return Roll::Contact(p, Obs::Floor);
             }
             let cf = (r - cj.y) / rr;
@@ -275,7 +484,10 @@ impl<'b> Ctx<'b> {
             } else {
                 (r, Obs::WallLeft)
             };
-            if s * (xw - p.x) <= TOUCH * r {
+            if s * (xw - p.x) <= G::touch() * r {
+                if G::COUNT && s * (xw - p.x) > 0.0 {
+                    G::fire(Site::RollFlatTouch);
+                }
                 return Roll::Contact(p, wall);
             }
             let sw = s * (xw - cj.x) / rr;
@@ -327,19 +539,29 @@ impl<'b> Ctx<'b> {
                 return;
             }
             let rik = r + rk;
-            if (p - c).length_squared() <= (rik * (1.0 + TOUCH)) * (rik * (1.0 + TOUCH)) {
+            let d2 = (p - c).length_squared();
+            if d2 <= (rik * (1.0 + G::touch())) * (rik * (1.0 + G::touch())) {
+                if G::COUNT && d2 > rik * rik {
+                    G::fire(Site::AssessBand);
+                }
                 check(&o, &mut a);
             }
         });
-        if self.floor && event != Obs::Floor && p.y - r <= TOUCH * r {
+        if self.floor && event != Obs::Floor && p.y - r <= G::touch() * r {
+            if G::COUNT && p.y - r > 0.0 {
+                G::fire(Site::AssessBand);
+            }
             check(&Obs::Floor, &mut a);
         }
         if self.walls {
             for (touch, w) in [
-                (p.x - r <= TOUCH * r, Obs::WallLeft),
-                (self.width - r - p.x <= TOUCH * r, Obs::WallRight),
+                (p.x - r <= G::touch() * r, Obs::WallLeft),
+                (self.width - r - p.x <= G::touch() * r, Obs::WallRight),
             ] {
                 if touch && w != event && pivot != Some(w) {
+                    if G::COUNT && (p.x - r).min(self.width - r - p.x) > 0.0 {
+                        G::fire(Site::AssessBand);
+                    }
                     check(&w, &mut a);
                 }
             }
@@ -361,8 +583,8 @@ enum Outcome {
 
 /// Where a disk dropped at `x0` with radius `r` comes to rest, and how. Draws from `tie` only at
 /// an exact apex landing.
-fn settle(
-    ctx: &Ctx<'_>,
+fn settle<G: Guard>(
+    ctx: &Ctx<'_, G>,
     x0: f64,
     r: f64,
     tie: &mut Stream,
@@ -403,6 +625,9 @@ fn settle(
             } else if dx < 0.0 {
                 -1.0
             } else {
+                if G::COUNT {
+                    G::fire(Site::Tie);
+                }
                 tie.sign()
             };
         }
@@ -437,6 +662,11 @@ fn settle(
 /// mode the new disk is checked before it is inserted; a refused disk changes nothing (its
 /// counters are a local delta, and its draws are given back to the streams).
 pub(crate) fn deposit_one(bed: &mut BedMut<'_>) -> Result<(), crate::Error> {
+    deposit_one_with::<Shipping>(bed)
+}
+
+/// [`deposit_one`] with the safeguard hook `guard` (module docs).
+fn deposit_one_with<G: Guard>(bed: &mut BedMut<'_>) -> Result<(), crate::Error> {
     #[cfg(feature = "validate")]
     let streams = (
         bed.st.drop.clone(),
@@ -461,6 +691,7 @@ pub(crate) fn deposit_one(bed: &mut BedMut<'_>) -> Result<(), crate::Error> {
             walls: def.lateral == crate::def::Lateral::Walls,
             rmax: def.max_radius(),
             theta_c: bed.st.theta_c,
+            guard: PhantomData::<G>,
         };
         settle(&ctx, x0, r, &mut bed.st.tie, &mut delta)
     };
