@@ -26,33 +26,7 @@
 #include <string.h>
 
 #include "granbed.h"
-
-static int cases = 0;
-
-#define FAIL(...)                                                  \
-    do {                                                           \
-        fprintf(stderr, "FAILED %s:%d: ", __FILE__, __LINE__);     \
-        fprintf(stderr, __VA_ARGS__);                              \
-        fprintf(stderr, "\n");                                     \
-        exit(1);                                                   \
-    } while (0)
-
-/* A call must return `want`. */
-#define EXPECT(call, want)                                                                  \
-    do {                                                                                    \
-        GbStatus got_ = (call);                                                             \
-        if (got_ != (GbStatus)(want))                                                       \
-            FAIL("%s returned %u (%s), want %u (%s)", #call, (unsigned)got_,                \
-                 gb_status_string(got_), (unsigned)(want), gb_status_string(want));         \
-        cases++;                                                                            \
-        printf("ok %s -> %s\n", #call, #want);                                              \
-    } while (0)
-
-/* A condition that must hold. */
-#define CHECK(cond)                        \
-    do {                                   \
-        if (!(cond)) FAIL("%s", #cond);    \
-    } while (0)
+#include "check.h"
 
 #define DISKS 200
 #define WORDS 8192 /* 64 KiB per buffer: enough for the scenes below */
@@ -141,7 +115,7 @@ int main(void)
     CHECK(strcmp(gb_version(), ver) == 0);
     {
         unsigned s;
-        for (s = 0; s < 300; s++) CHECK(gb_status_string(s) != NULL);
+        for (s = 0; s < 300; s++) REQUIRE(gb_status_string(s) != NULL);
         CHECK(strcmp(gb_status_string(GB_STATUS_OK), "success") == 0);
         CHECK(strcmp(gb_status_string(11), "unknown status") == 0);
         CHECK(strcmp(gb_status_string(0xFFFFFFFFu), "unknown status") == 0);
@@ -196,7 +170,7 @@ int main(void)
     {
         size_t k;
         const unsigned char *p = (const unsigned char *)mem_b;
-        for (k = 0; k < sizeof mem_b; k++) CHECK(p[k] == 0xA5);
+        for (k = 0; k < sizeof mem_b; k++) REQUIRE(p[k] == 0xA5);
     }
     CHECK(out_bed == sentinel_bed);
     memset(disks, 0xA5, sizeof disks);
@@ -207,7 +181,7 @@ int main(void)
     {
         size_t k;
         const unsigned char *p = (const unsigned char *)disks;
-        for (k = 0; k < sizeof disks; k++) CHECK(p[k] == 0xA5);
+        for (k = 0; k < sizeof disks; k++) REQUIRE(p[k] == 0xA5);
     }
     EXPECT(gb_bed_disks(bed, NULL, 0, &sz), GB_STATUS_OK); /* the query form */
     CHECK(sz == n0);
@@ -220,7 +194,7 @@ int main(void)
         sz = 77;
         EXPECT(gb_bed_contacts(bed, &mdef, contacts, nc - 1, &sz), GB_STATUS_BUFFER_TOO_SMALL);
         CHECK(sz == 77);
-        for (k = 0; k < sizeof contacts; k++) CHECK(p[k] == 0xA5);
+        for (k = 0; k < sizeof contacts; k++) REQUIRE(p[k] == 0xA5);
         EXPECT(gb_bed_contacts(bed, &mdef, contacts, nc, &sz), GB_STATUS_OK);
         CHECK(sz == nc);
         EXPECT(gb_bed_measure(bed, &mdef, &m), GB_STATUS_OK);
@@ -462,8 +436,7 @@ int main(void)
                 GB_STATUS_BAD_SNAPSHOT)
                 FAIL("snapshot truncated to %zu bytes was not refused", k);
         }
-        cases++;
-        printf("ok every truncation (%zu) -> GB_STATUS_BAD_SNAPSHOT\n", snap_len);
+        PASS("every truncation (%zu) -> GB_STATUS_BAD_SNAPSHOT", snap_len);
         bed_unchanged(bed, "truncated snapshots");
         for (k = 0; k < snap_len; k++) {
             memcpy(snap_bad, snap, snap_len);
@@ -472,8 +445,7 @@ int main(void)
                 GB_STATUS_BAD_SNAPSHOT)
                 FAIL("snapshot with byte %zu flipped was not refused", k);
         }
-        cases++;
-        printf("ok every bit flip (%zu bytes) -> GB_STATUS_BAD_SNAPSHOT\n", snap_len);
+        PASS("every bit flip (%zu bytes) -> GB_STATUS_BAD_SNAPSHOT", snap_len);
         bed_unchanged(bed, "corrupted snapshots");
         /* Checksums put right, content wrong: another version, kind, NaN disk, bad enum. */
         memcpy(snap_bad, snap, snap_len);
@@ -515,6 +487,6 @@ int main(void)
           DISKS);
     EXPECT(gb_bed_deinit(bed), GB_STATUS_OK);
 
-    printf("bad_input: %d cases passed\n", cases);
+    printf("bad_input: %d cases passed\n", check_count());
     return 0;
 }

@@ -26,39 +26,13 @@
 #include <string.h>
 
 #include "granbed.h"
-
-static int cases = 0;
-
-#define FAIL(...)                                                  \
-    do {                                                           \
-        fprintf(stderr, "FAILED %s:%d: ", __FILE__, __LINE__);     \
-        fprintf(stderr, __VA_ARGS__);                              \
-        fprintf(stderr, "\n");                                     \
-        exit(1);                                                   \
-    } while (0)
-
-/* A call must return `want`. */
-#define EXPECT(call, want)                                                                  \
-    do {                                                                                    \
-        GbStatus got_ = (call);                                                             \
-        if (got_ != (GbStatus)(want))                                                       \
-            FAIL("%s returned %u (%s), want %u (%s)", #call, (unsigned)got_,                \
-                 gb_status_string(got_), (unsigned)(want), gb_status_string(want));         \
-        cases++;                                                                            \
-        printf("ok %s -> %s\n", #call, #want);                                              \
-    } while (0)
+#include "check.h"
 
 /* A call on (or next to) the reference CD bed must return `want` and leave it unchanged. */
 #define EXPECT_SAME(call, want)          \
     do {                                 \
         EXPECT(call, want);              \
         cd_unchanged(#call);             \
-    } while (0)
-
-/* A condition that must hold. */
-#define CHECK(cond)                        \
-    do {                                   \
-        if (!(cond)) FAIL("%s", #cond);    \
     } while (0)
 
 #define DISKS 20
@@ -425,10 +399,10 @@ int main(void)
         EXPECT_SAME(gb_cd_bodies(bed, bodies, nb, &sz), GB_STATUS_OK);
         CHECK(sz == nb && all_bytes((unsigned char *)bodies + nb * sizeof bodies[0],
                                     sizeof bodies - nb * sizeof bodies[0], 0xA5));
-        for (k = 0; k < nb; k++) CHECK(bodies[k].fixed == (k < base ? 1u : 0u));
+        for (k = 0; k < nb; k++) REQUIRE(bodies[k].fixed == (k < base ? 1u : 0u));
         EXPECT_SAME(gb_cd_forces(bed, forces, nf, &sz), GB_STATUS_OK);
         CHECK(sz == nf);
-        for (k = 0; k < nf; k++) CHECK(forces[k].normal >= 0 && forces[k].i >= base);
+        for (k = 0; k < nf; k++) REQUIRE(forces[k].normal >= 0 && forces[k].i >= base);
         EXPECT_SAME(gb_cd_net_forces(bed, net, nn, &sz), GB_STATUS_OK);
         CHECK(sz == nn);
         EXPECT_SAME(gb_cd_info(bed, &info), GB_STATUS_OK);
@@ -512,10 +486,9 @@ int main(void)
             memcpy(mem_b, mem_a, bytes);
             mem_b[w] ^= (uint64_t)1 << 40;
             s1 = gb_cd_state_hash((const GbCdBed *)(void *)mem_b, &u);
-            CHECK(s1 == GB_STATUS_OK || s1 == GB_STATUS_NOT_INITIALIZED);
+            REQUIRE(s1 == GB_STATUS_OK || s1 == GB_STATUS_NOT_INITIALIZED);
         }
-        cases++;
-        printf("ok corrupted header words -> GB_STATUS_OK or GB_STATUS_NOT_INITIALIZED\n");
+        PASS("corrupted header words -> GB_STATUS_OK or GB_STATUS_NOT_INITIALIZED");
     }
 
     /* ---- the bed still works ---- */
@@ -526,10 +499,10 @@ int main(void)
     CHECK(run.steps == 0 && run.disks == 0);
     EXPECT(gb_cd_relax(bed, disp, cap, &rs), GB_STATUS_OK);
     CHECK(rs.settled == 1 && rs.run.steps > 0);
-    for (k = base; k < cap; k++) CHECK(disp[k] >= 0 && disp[k] <= rs.disp_max);
-    for (k = 0; k < base; k++) CHECK(disp[k] == 0);
+    for (k = base; k < cap; k++) REQUIRE(disp[k] >= 0 && disp[k] <= rs.disp_max);
+    for (k = 0; k < base; k++) REQUIRE(disp[k] == 0);
     EXPECT(gb_cd_deinit(bed), GB_STATUS_OK);
 
-    printf("cd_bad_input: %d cases passed\n", cases);
+    printf("cd_bad_input: %d cases passed\n", check_count());
     return 0;
 }

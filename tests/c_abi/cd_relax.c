@@ -15,14 +15,7 @@
 #include <string.h>
 
 #include "granbed.h"
-
-static void check(GbStatus s, const char *what)
-{
-    if (s != GB_STATUS_OK) {
-        fprintf(stderr, "%s: %s (status %u)\n", what, gb_status_string(s), (unsigned)s);
-        exit(1);
-    }
-}
+#include "check.h"
 
 int main(int argc, char **argv)
 {
@@ -43,20 +36,20 @@ int main(int argc, char **argv)
     if (argc > 3) def.seed = strtoull(argv[3], NULL, 10);
     if (argc > 4) disks = (size_t)strtoull(argv[4], NULL, 10);
 
-    check(gb_bed_def_base_count(&def, &base), "gb_bed_def_base_count");
+    OK(gb_bed_def_base_count(&def, &base));
     cap = base + disks;
     ccap = 3 * cap + 64;
-    check(gb_cd_size(&def, &cdef, cap, ccap, &bytes), "gb_cd_size");
+    OK(gb_cd_size(&def, &cdef, cap, ccap, &bytes));
     mem = malloc(bytes);
     disp = malloc(cap * sizeof *disp);
     if (mem == NULL || disp == NULL) return 1;
-    check(gb_cd_init(mem, bytes, &def, &cdef, cap, ccap, disks, &bed), "gb_cd_init");
-    check(gb_cd_as_bed(bed, &view), "gb_cd_as_bed");
-    check(gb_bed_len(view, &len), "gb_bed_len");
+    OK(gb_cd_init(mem, bytes, &def, &cdef, cap, ccap, disks, &bed));
+    OK(gb_cd_as_bed(bed, &view));
+    OK(gb_bed_len(view, &len));
     /* Written only on success: fill with a pattern the relaxation must overwrite. */
     memset(disp, 0xAB, cap * sizeof *disp);
-    check(gb_cd_relax(bed, disp, cap, &s), "gb_cd_relax");
-    check(gb_cd_state_hash(bed, &hash), "gb_cd_state_hash");
+    OK(gb_cd_relax(bed, disp, cap, &s));
+    OK(gb_cd_state_hash(bed, &hash));
 
     printf("relax len=%zu steps=%" PRIu64 " unconverged=%" PRIu64 " settled=%u\n", len,
            s.run.steps, s.run.unconverged_steps, s.settled);
@@ -66,7 +59,7 @@ int main(int argc, char **argv)
         printf("%zu %016" PRIX64 "\n", k, bits);
     }
     printf("hash=0x%016" PRIX64 "\n", hash);
-    check(gb_cd_deinit(bed), "gb_cd_deinit");
+    OK(gb_cd_deinit(bed));
     free(disp);
     free(mem);
     return 0;

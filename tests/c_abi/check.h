@@ -6,8 +6,12 @@
  *   CHECK(cond)         cond must hold; counts a case and prints "ok <cond>"
  *   EXPECT(call, want)  call must return the GbStatus want; counts a case, prints "ok ..."
  *   OK(call)            call must return GB_STATUS_OK (not counted, nothing printed)
+ *   REQUIRE(cond)       cond must hold (not counted, nothing printed): the CHECK of loops and
+ *                       of drivers whose stdout is compared verbatim
+ *   PASS(fmt, ...)      a case checked by hand passed: counts it and prints "ok <fmt>"
  *
- * `check_cases` counts the cases; a driver prints it at the end. Include after granbed.h.
+ * `check_cases` counts the cases; a driver prints it at the end (`check_count()` reads it).
+ * Include after granbed.h.
  */
 #ifndef GRANBED_TESTS_CHECK_H
 #define GRANBED_TESTS_CHECK_H
@@ -16,6 +20,10 @@
 #include <stdlib.h>
 
 static int check_cases = 0;
+
+/* The number of cases so far. (It also keeps check_cases "used" in a driver that calls only OK
+ * and REQUIRE, which -Wall -Werror would otherwise refuse.) */
+static inline int check_count(void) { return check_cases; }
 
 #define FAIL(...)                                              \
     do {                                                       \
@@ -46,6 +54,19 @@ static int check_cases = 0;
     do {                                                                               \
         GbStatus s_ = (call);                                                          \
         if (s_ != GB_STATUS_OK) FAIL("%s: %s", #call, gb_status_string(s_));           \
+    } while (0)
+
+#define REQUIRE(cond)                   \
+    do {                                \
+        if (!(cond)) FAIL("%s", #cond); \
+    } while (0)
+
+#define PASS(...)                \
+    do {                         \
+        check_cases++;           \
+        printf("ok ");           \
+        printf(__VA_ARGS__);     \
+        printf("\n");            \
     } while (0)
 
 #endif

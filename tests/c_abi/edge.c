@@ -13,33 +13,7 @@
 #include <stdlib.h>
 
 #include "granbed.h"
-
-static int cases = 0;
-
-#define FAIL(...)                                              \
-    do {                                                       \
-        fprintf(stderr, "FAILED %s:%d: ", __FILE__, __LINE__); \
-        fprintf(stderr, __VA_ARGS__);                          \
-        fprintf(stderr, "\n");                                 \
-        exit(1);                                               \
-    } while (0)
-
-#define EXPECT(call, want)                                                           \
-    do {                                                                             \
-        GbStatus got_ = (call);                                                      \
-        if (got_ != (GbStatus)(want))                                                \
-            FAIL("%s returned %u (%s), want %u (%s)", #call, (unsigned)got_,         \
-                 gb_status_string(got_), (unsigned)(want), gb_status_string(want));  \
-        cases++;                                                                     \
-        printf("ok %s -> %s\n", #call, #want);                                       \
-    } while (0)
-
-#define CHECK(cond)                     \
-    do {                                \
-        if (!(cond)) FAIL("%s", #cond); \
-        cases++;                        \
-        printf("ok %s\n", #cond);       \
-    } while (0)
+#include "check.h"
 
 static uint64_t mem[8192];
 
@@ -127,6 +101,6 @@ int main(void)
     if (st == GB_STATUS_OK) CHECK(m.deposited == 1 && m.z >= 1.0);
     EXPECT(gb_bed_deinit(bed), GB_STATUS_OK);
 
-    printf("edge: %d cases passed\n", cases);
+    printf("edge: %d cases passed\n", check_count());
     return 0;
 }

@@ -21,24 +21,7 @@
 #include <string.h>
 
 #include "granbed.h"
-
-#define CHECK(cond)                                                              \
-    do {                                                                         \
-        if (!(cond)) {                                                           \
-            fprintf(stderr, "FAILED %s:%d: %s\n", __FILE__, __LINE__, #cond);    \
-            exit(1);                                                             \
-        }                                                                        \
-    } while (0)
-
-#define OK(call)                                                                           \
-    do {                                                                                   \
-        GbStatus s_ = (call);                                                              \
-        if (s_ != GB_STATUS_OK) {                                                          \
-            fprintf(stderr, "FAILED %s:%d: %s: %s\n", __FILE__, __LINE__, #call,           \
-                    gb_status_string(s_));                                                 \
-            exit(1);                                                                       \
-        }                                                                                  \
-    } while (0)
+#include "check.h"
 
 static uint64_t hash_of(const GbBed *bed)
 {
@@ -51,7 +34,7 @@ static uint64_t hash_of(const GbBed *bed)
 static void *bed_memory(size_t bytes)
 {
     void *m = malloc(bytes);
-    CHECK(m != NULL && (uintptr_t)m % gb_bed_align() == 0);
+    REQUIRE(m != NULL && (uintptr_t)m % gb_bed_align() == 0);
     return m;
 }
 
@@ -79,7 +62,7 @@ int main(int argc, char **argv)
     if (argc > 2) def.seed = strtoull(argv[2], NULL, 10);
     if (argc > 3) disks = (size_t)strtoull(argv[3], NULL, 10);
     if (argc > 4) cut = (size_t)strtoull(argv[4], NULL, 10);
-    CHECK(cut <= disks);
+    REQUIRE(cut <= disks);
     OK(gb_bed_def_base_count(&def, &base));
     cap = base + disks;
 
@@ -94,24 +77,24 @@ int main(int argc, char **argv)
     h_cut = hash_of(part);
     OK(gb_bed_snapshot_size(part, &snap_len));
     snap = malloc(snap_len + 16);
-    CHECK(snap != NULL);
+    REQUIRE(snap != NULL);
     memset(snap, 0xEE, snap_len + 16);
     /* An odd offset: snapshots need no alignment. */
     OK(gb_bed_snapshot_save(part, snap + 1, snap_len + 15, &written));
-    CHECK(written == snap_len);
-    CHECK(snap[0] == 0xEE && snap[snap_len + 1] == 0xEE);
-    CHECK(hash_of(part) == h_cut);
+    REQUIRE(written == snap_len);
+    REQUIRE(snap[0] == 0xEE && snap[snap_len + 1] == 0xEE);
+    REQUIRE(hash_of(part) == h_cut);
 
     /* Through a file and back. */
     f = tmpfile();
-    CHECK(f != NULL);
-    CHECK(fwrite(snap + 1, 1, snap_len, f) == snap_len);
+    REQUIRE(f != NULL);
+    REQUIRE(fwrite(snap + 1, 1, snap_len, f) == snap_len);
     rewind(f);
     back = malloc(snap_len);
-    CHECK(back != NULL);
-    CHECK(fread(back, 1, snap_len, f) == snap_len);
+    REQUIRE(back != NULL);
+    REQUIRE(fread(back, 1, snap_len, f) == snap_len);
     fclose(f);
-    CHECK(memcmp(back, snap + 1, snap_len) == 0);
+    REQUIRE(memcmp(back, snap + 1, snap_len) == 0);
     free(snap);
     /* The source bed is gone before any restore. */
     OK(gb_bed_deinit(part));
@@ -123,27 +106,27 @@ int main(int argc, char **argv)
     {
         size_t init_bytes = 0;
         OK(gb_bed_size(&def, cap, &init_bytes));
-        CHECK(bytes == init_bytes); /* same definition and capacity: same block */
+        REQUIRE(bytes == init_bytes); /* same definition and capacity: same block */
     }
     mem_a = bed_memory(bytes);
     OK(gb_bed_snapshot_restore(mem_a, bytes, back, snap_len, 0, &a));
-    CHECK((void *)a == mem_a);
-    CHECK(hash_of(a) == h_cut);
+    REQUIRE((void *)a == mem_a);
+    REQUIRE(hash_of(a) == h_cut);
     OK(gb_bed_capacity(a, &n));
-    CHECK(n == cap);
+    REQUIRE(n == cap);
     OK(gb_bed_deposit(a, disks - cut));
-    CHECK(hash_of(a) == h_full);
+    REQUIRE(hash_of(a) == h_full);
 
     /* 2. A larger capacity: the same continuation (the grid is an index, not a result). */
     OK(gb_bed_snapshot_restore_size(back, snap_len, cap + 500, &bytes));
     mem_b = bed_memory(bytes);
     OK(gb_bed_snapshot_restore(mem_b, bytes, back, snap_len, cap + 500, &b));
-    CHECK(hash_of(b) == h_cut);
+    REQUIRE(hash_of(b) == h_cut);
     OK(gb_bed_deposit(b, disks - cut));
-    CHECK(hash_of(b) == h_full);
+    REQUIRE(hash_of(b) == h_full);
     OK(gb_bed_deposit(b, 500));
     OK(gb_bed_len(b, &n));
-    CHECK(n == cap + 500);
+    REQUIRE(n == cap + 500);
 
     /* 3. Over a live bed of another scene, in memory large enough for both. */
     {
@@ -155,11 +138,11 @@ int main(int argc, char **argv)
         OK(gb_bed_deposit(c, 100));
         OK(gb_bed_size(&other, cap + 500, &need));
         OK(gb_bed_snapshot_restore_size(back, snap_len, 0, &bytes));
-        CHECK(bytes <= need);
+        REQUIRE(bytes <= need);
         OK(gb_bed_snapshot_restore(mem_c, need, back, snap_len, 0, &c));
-        CHECK(hash_of(c) == h_cut);
+        REQUIRE(hash_of(c) == h_cut);
         OK(gb_bed_deposit(c, disks - cut));
-        CHECK(hash_of(c) == h_full);
+        REQUIRE(hash_of(c) == h_full);
     }
 
     /* A snapshot of the finished bed equals one of the restored-and-finished bed, byte for
@@ -169,13 +152,13 @@ int main(int argc, char **argv)
         unsigned char *sa, *sf;
         OK(gb_bed_snapshot_size(a, &la));
         OK(gb_bed_snapshot_size(full, &lf));
-        CHECK(la == lf);
+        REQUIRE(la == lf);
         sa = malloc(la);
         sf = malloc(lf);
-        CHECK(sa != NULL && sf != NULL);
+        REQUIRE(sa != NULL && sf != NULL);
         OK(gb_bed_snapshot_save(a, sa, la, &la));
         OK(gb_bed_snapshot_save(full, sf, lf, &lf));
-        CHECK(memcmp(sa, sf, la) == 0);
+        REQUIRE(memcmp(sa, sf, la) == 0);
         free(sa);
         free(sf);
     }

@@ -24,24 +24,7 @@
 #include <time.h>
 
 #include "granbed.h"
-
-#define OK(call)                                                                           \
-    do {                                                                                   \
-        GbStatus s_ = (call);                                                              \
-        if (s_ != GB_STATUS_OK) {                                                          \
-            fprintf(stderr, "FAILED %s:%d: %s: %s\n", __FILE__, __LINE__, #call,           \
-                    gb_status_string(s_));                                                 \
-            exit(1);                                                                       \
-        }                                                                                  \
-    } while (0)
-
-#define CHECK(cond)                                                              \
-    do {                                                                         \
-        if (!(cond)) {                                                           \
-            fprintf(stderr, "FAILED %s:%d: %s\n", __FILE__, __LINE__, #cond);    \
-            exit(1);                                                             \
-        }                                                                        \
-    } while (0)
+#include "check.h"
 
 static double now(void)
 {
@@ -81,14 +64,14 @@ int main(int argc, char **argv)
     mem_a = malloc(bytes);
     mem_b = malloc(bytes);
     read_back = malloc(cap * sizeof *read_back);
-    CHECK(mem_a && mem_b && read_back);
-    CHECK((uintptr_t)mem_a % gb_bed_align() == 0 && (uintptr_t)mem_b % gb_bed_align() == 0);
+    REQUIRE(mem_a && mem_b && read_back);
+    REQUIRE((uintptr_t)mem_a % gb_bed_align() == 0 && (uintptr_t)mem_b % gb_bed_align() == 0);
     OK(gb_bed_init(mem_a, bytes, &def, cap, &a));
     /* The snapshot of the full bed: the size of an empty one plus 24 bytes per disk. */
     OK(gb_bed_snapshot_size(a, &snap_cap));
     snap_cap += 24 * disks;
     snap = malloc(snap_cap);
-    CHECK(snap != NULL);
+    REQUIRE(snap != NULL);
     printf("soak (C ABI): %zu disks, check every %zu, theta_c %g, seed %" PRIu64 "\n", disks,
            every, def.theta_c_deg, def.seed);
     printf("memory: bed %zu bytes x 2, snapshot buffer %zu bytes, read-back %zu bytes\n", bytes,
@@ -101,23 +84,23 @@ int main(int argc, char **argv)
         done += step;
         chunks++;
         OK(gb_bed_len(a, &len));
-        CHECK(len == base + done);
+        REQUIRE(len == base + done);
         OK(gb_bed_counters(a, &c));
-        CHECK(c.stuck_first + c.stuck_after_fall + c.stuck_second + c.local_min + c.floor +
+        REQUIRE(c.stuck_first + c.stuck_after_fall + c.stuck_second + c.local_min + c.floor +
                   c.event_cap ==
               done);
         OK(gb_bed_disks(a, read_back, cap, &n));
-        CHECK(n == len);
+        REQUIRE(n == len);
         for (k = 0; k < n; k++) {
             const GbDisk *d = &read_back[k];
-            CHECK(isfinite(d->x) && isfinite(d->y) && d->r == 0.5);
-            CHECK(d->x >= 0.0 && d->x < def.width && d->y >= 0.0);
+            REQUIRE(isfinite(d->x) && isfinite(d->y) && d->r == 0.5);
+            REQUIRE(d->x >= 0.0 && d->x < def.width && d->y >= 0.0);
         }
         if (chunks % 10 == 0 || done == disks) {
             size_t w = 0;
             OK(gb_bed_snapshot_save(a, snap, snap_cap, &w));
             OK(gb_bed_snapshot_restore(mem_b, bytes, snap, w, 0, &b));
-            CHECK(hash_of(b) == hash_of(a));
+            REQUIRE(hash_of(b) == hash_of(a));
             round_trips++;
         }
     }
@@ -127,7 +110,7 @@ int main(int argc, char **argv)
     t1 = now();
     OK(gb_bed_init(mem_b, bytes, &def, cap, &b));
     OK(gb_bed_deposit(b, disks));
-    CHECK(hash_of(b) == h);
+    REQUIRE(hash_of(b) == h);
     printf("done: %zu disks in %.2f s (%zu chunks checked, %zu snapshot round trips); one call "
            "%.2f s, same hash 0x%016" PRIX64 ", event_cap %" PRIu64 "\n",
            disks, t_soak, chunks, round_trips, now() - t1, h, c.event_cap);
