@@ -40,6 +40,9 @@ use std::sync::{OnceLock, RwLock, RwLockReadGuard};
 
 use granbed_tests::CdScene;
 
+// CD edge inputs (cd_edge.c), in their own file.
+mod cd_edge;
+
 /// Flags every C program here is compiled with.
 const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
 /// Flags of the C++ programs.
