@@ -159,6 +159,9 @@ fn bench_deposition(c: &mut Criterion, bench_mode: bool) {
     }
 }
 
+/// Alternating repetitions of the paired timing of [`safeguards`].
+const PAIRED: usize = 20;
+
 /// Critical angles of the safeguard study, degrees.
 const SAFEGUARD_THETAS: [f64; 3] = [0.0, 30.0, 90.0];
 
@@ -350,8 +353,26 @@ fn safeguards(spec: &str) {
                 .join(", ")
         );
         println!(
-            "  fastest ns/disk: exact {t_exact:.0}, plain {t_plain:.0} (ratio exact/plain {:.3})",
+            "  fastest ns/disk over the seeds: exact {t_exact:.0}, plain {t_plain:.0} (ratio exact/plain {:.3})",
             t_exact / t_plain
+        );
+        // Paired: seed 1, exact and plain alternately, the fastest of each (robust to the load
+        // of a shared machine, which only ever adds time).
+        let def = def_for(width, theta);
+        let (mut pe, mut pp) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..PAIRED {
+            let mut e = Store::new(&def, n);
+            let t = std::time::Instant::now();
+            e.deposit(black_box(n));
+            pe = pe.min(t.elapsed().as_nanos() as f64 / n as f64);
+            let mut p = Store::new(&def, n);
+            let t = std::time::Instant::now();
+            p.deposit_probe(black_box(n), Mode::Plain);
+            pp = pp.min(t.elapsed().as_nanos() as f64 / n as f64);
+        }
+        println!(
+            "  paired fastest of {PAIRED} (seed 1) ns/disk: exact {pe:.1}, plain {pp:.1} (ratio exact/plain {:.3})",
+            pe / pp
         );
         let (re, se_e) = mean_se(&rho_e);
         let (rp, se_p) = mean_se(&rho_p);
