@@ -170,21 +170,22 @@ static GbDisk cd_single(const GbBedDef *def, const GbCdDef *cdef, GbRunSummary *
  * the free flight of the impact step, h (1 - theta) v_max (the theta-scheme moves the disk by
  * h (1 - theta) V_k before the contact law acts on V_k+1: 0.045 d with the defaults); and it
  * touches the base (distance 1 d to within 1e-5 d, the final-overlap bound of docs/cd.md). */
-static void single_on_row(double theta_c, uint64_t seed)
+static void single_on_row(double theta_c, double sin_theta_c, uint64_t seed)
 {
     GbBedDef def = row_def(8.0, theta_c, seed), d90 = row_def(8.0, 90.0, seed);
     GbCdDef cdef = gb_cd_def_default();
     GbRunSummary run;
     GbDisk ca = ca_first(&def), drop = ca_first(&d90), cd = cd_single(&def, &cdef, &run);
     /* Where the drop lands on its base disk (the theta_c 90 bed stops there): offset dx from
-     * the base centre, sin of the landing angle. The scene must not sit on the stick threshold
-     * |dx| = sin theta_c (0.5 at 30 degrees; +-0.03 is +-2 degrees), or CA and CD could
-     * disagree legitimately. (No libm: the link line of the tests has none.) */
+     * the base centre, the sine of the landing angle (|dx| <= 1/2 on a contiguous row: every
+     * landing is within 30 degrees). The scene must not sit on the stick threshold
+     * |dx| = sin theta_c (+-0.03 is about +-2 degrees), or CA and CD could disagree
+     * legitimately. (sin theta_c is passed in: the link line of the tests has no libm.) */
     double dx = drop.x - floor(drop.x) - 0.5;
     printf("  single disk, theta_c %g, seed %u: landing offset %.4f, CA (%.6f, %.6f), "
            "CD (%.6f, %.6f), %u steps\n",
            theta_c, (unsigned)seed, dx, ca.x, ca.y, cd.x, cd.y, (unsigned)run.steps);
-    if (theta_c == 30.0) REQUIRE(fabs(fabs(dx) - 0.5) > 0.03);
+    if (theta_c < 90.0) REQUIRE(fabs(fabs(dx) - sin_theta_c) > 0.03);
     double tol = cdef.dt * (1.0 - cdef.theta) * v_b(&cdef);
     CHECK(fabs(cd.x - ca.x) < tol && fabs(cd.y - ca.y) < tol);
     /* In contact with the base: 1 d from the nearest base disk. */
@@ -460,9 +461,10 @@ int main(void)
     OK(gb_cd_deinit(bed));
 
     /* ---- a single free disk falls and settles on the base row where the geometry says ---- */
-    single_on_row(90.0, 1); /* it cannot roll: it stays where it lands */
-    single_on_row(30.0, 1);
-    single_on_row(30.0, 2);
+    single_on_row(90.0, 1.0, 1);       /* it cannot roll: it stays where it lands */
+    single_on_row(30.0, 0.5, 2);       /* landing at 16.8 degrees: it sticks */
+    single_on_row(10.0, 0.173648, 1);  /* 3.8 degrees: it sticks */
+    single_on_row(10.0, 0.173648, 3);  /* 23.5 degrees: it rolls into the pocket */
     {
         /* Frictionless sliding (mu_s = 0, theta_c 90: no rolling) takes it into the pocket the
          * theta_c = 0 critical-angle disk rolls into. */

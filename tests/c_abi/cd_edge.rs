@@ -49,6 +49,7 @@ fn cd_edge_inputs_under_sanitizers() {
     for what in [
         "single disk, theta_c 90",
         "single disk, theta_c 30",
+        "single disk, theta_c 10, seed 3",
         "sliding into the pocket",
         "free fall theta 0.5",
         "free fall theta 1",
