@@ -34,7 +34,7 @@
 //!
 //! Measurement hook. Every safeguard branch (the [`TOUCH`] and [`GRAZE`] tolerances, the angle
 //! slack of a roll root, the direction-of-motion rule for a disk touching at the start of a
-//! roll) goes through a [`Guard`] type parameter. The deposition of [`crate::BedMut::deposit`]
+//! roll) goes through a `Guard` type parameter. The deposition of [`crate::BedMut::deposit`]
 //! uses `Shipping`, a guard whose constants select the safeguards and whose `fire` is empty, so
 //! the compiled code is that of the functions without the hook (instruction counts under
 //! callgrind: `docs/accuracy.md`). The doc-hidden [`probe`] module, for
