@@ -568,21 +568,14 @@ int main(void)
     on_floor(&c, 1e-5, "relaxation 0.1");
     c.relaxation = nextafter(0.1, 0.0);
     refused(bed, &def, &c, GB_STATUS_INVALID_ARGUMENT);
-    c.relaxation = 1.99;
-    on_floor(&c, 1e-5, "relaxation 1.99");
-    {
-        /* FINDING (docs/stability.md): omega = 2 - ulp is accepted but the local updates then
-         * oscillate without damping; the disk falls through the floor (hundreds of d). The
-         * failure is not silent: every such step is counted unconverged. Checked here: it is
-         * reported whenever the disk is not on the floor. */
-        GbBedDef fd = floor_def(4.0, 30.0, 5);
-        GbDisk d;
-        c.relaxation = nextafter(2.0, 0.0);
-        d = cd_single(&fd, &c, &run);
-        printf("  relaxation 2 - ulp: y - 0.5 = %.3e, %u steps, %u unconverged\n", d.y - 0.5,
-               (unsigned)run.steps, (unsigned)run.unconverged_steps);
-        CHECK(fabs(d.y - 0.5) <= 1e-5 || run.unconverged_steps > 0);
-    }
+    c.relaxation = 1.9; /* kernel RELAXATION_MAX */
+    on_floor(&c, 1e-5, "relaxation 1.9");
+    /* Finding 9 (docs/stability.md): omega = 2 - ulp was accepted and let a disk fall 390 d
+     * through the floor; the kernel now refuses omega > 1.9. */
+    c.relaxation = nextafter(1.9, 2.0);
+    refused(bed, &def, &c, GB_STATUS_INVALID_ARGUMENT);
+    c.relaxation = nextafter(2.0, 0.0);
+    refused(bed, &def, &c, GB_STATUS_INVALID_ARGUMENT);
     c.relaxation = 2.0;
     refused(bed, &def, &c, GB_STATUS_INVALID_ARGUMENT);
     c = cdef0;

@@ -55,7 +55,7 @@ fn cd_edge_inputs_under_sanitizers() {
         "free fall theta 1",
         "largest dt",
         "density 1e+300",
-        "relaxation 2 - ulp",
+        "relaxation 1.9",
         "touch 1e-2",
         "mu_s 0",
     ] {

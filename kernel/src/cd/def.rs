@@ -119,7 +119,8 @@ pub struct SolverDef {
     /// θc = 90° deposition (`docs/stability.md`).
     pub krylov_growth: u32,
     /// Most Gauss–Seidel sweeps of the position projection (`CdDef::projection`) per step
-    /// (default 20, >= 1). The projection stops earlier when a sweep moves nothing.
+    /// that close gaps (default 20, >= 1), followed by at most as many that only remove
+    /// overlaps; the projection stops earlier when a sweep moves nothing.
     pub projection_sweeps: u32,
 }
 

@@ -848,18 +848,24 @@ impl<'a> CdMut<'a> {
     /// Positions, angles, grid, stored contacts and statistics.
     /// Position projection (`CdDef::projection`): Gauss–Seidel sweeps over the contacts at the
     /// end-of-step positions (before wrapping, so the image offsets hold). A contact that
-    /// carries load (P_n > 0) and is open by at most `projection (r_a + r_b)` is closed, and
-    /// every overlap is removed, by moving the two disks apart or together along their centre
-    /// line, in inverse proportion to their masses (a fixed disk does not move); contacts
-    /// within the touch dead zone are left alone, so a bed at rest is not moved at all. Stops
-    /// after a sweep that moved nothing, or after `SolverDef::projection_sweeps` sweeps.
+    /// carries load (P_n > 0) and is open by at most `projection (r_a + r_b)` is closed by
+    /// moving the upper disk onto the lower one, and every overlap is removed by moving
+    /// the two disks apart in inverse proportion to their masses (a fixed disk does not move),
+    /// along their centre line; contacts
+    /// within the touch dead zone are left alone. Stops after a sweep that moved nothing; after
+    /// `SolverDef::projection_sweeps` sweeps it goes on with as many sweeps that only remove
+    /// overlaps (non-penetration first).
     /// Velocities are untouched: a projection of positions only, like Siconos'
     /// `MoreauJeanCombinedProjectionOSI` / `MoreauJeanDirectProjectionOSI`, which handle position
     /// drift apart from the velocity problem (design note §1).
     fn project(&mut self, n: usize) {
         let u = self.st.u;
         let width = self.bed.st.def.width;
-        for _ in 0..self.st.def.solver.projection_sweeps {
+        let cap = self.st.def.solver.projection_sweeps;
+        // Closing and overlap sweeps first; then, if they did not settle, sweeps that only
+        // remove overlaps, so that non-penetration has the last word.
+        for sweep in 0..2 * cap {
+            let close = sweep < cap;
             let mut moved = false;
             for s in &self.slots[..n] {
                 let da = self.bed.disks[s.a as usize];
@@ -882,10 +888,20 @@ impl<'a> CdMut<'a> {
                 if gap.abs() <= u.touch * rr {
                     continue;
                 }
-                if (loaded && gap > u.projection * rr) || (!loaded && gap >= 0.0) {
+                if gap > 0.0 && (!close || !loaded || gap > u.projection * rr) {
                     continue;
                 }
-                let (wa, wb) = if s.b_mobile != 0 {
+                // A gap is closed by moving the upper disk onto the lower one (the antagonist if
+                // it is fixed); moving both, mass-weighted, lifts supports towards the disks
+                // they carry and made the sweeps fight in welded clusters (a resting 25-disk bed
+                // crept 3e-6 d per step). An overlap is removed mass-weighted.
+                let (wa, wb) = if gap > 0.0 {
+                    if s.b_mobile != 0 && ny < 0.0 {
+                        (0.0, 1.0)
+                    } else {
+                        (1.0, 0.0)
+                    }
+                } else if s.b_mobile != 0 {
                     (s.im_a / (s.im_a + s.im_b), s.im_b / (s.im_a + s.im_b))
                 } else {
                     (1.0, 0.0)

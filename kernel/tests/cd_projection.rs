@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! The position projection (`CdDef::projection`) and the frictionless closing step
+//! (`CdDef::closing`), docs/cd.md §3 step 6 and §4:
+//! - switched off (`projection = 0`, `closing = Full`) the step is the velocity-only scheme of
+//!   granbed 0.1 bit for bit: the golden CD scene gives the hash pinned before they existed;
+//! - on (the defaults), a CD deposition keeps every end-of-step overlap below 1e-3 d (the
+//!   contact-dynamics issue's bound) and leaves fewer steps unconverged than without them, on
+//!   the same drop sequences;
+//! - a bed at rest creeps no more than the solver tolerance allows.
+#![cfg(all(feature = "cd", feature = "ca"))]
+
+#[path = "cd_common/mod.rs"]
+mod cd_common;
+use cd_common::HeapCd;
+use granbed::cd::ClosingLaw;
+use granbed::{BedDef, CdDef};
+
+/// `CdRef::state_hash` of the golden CD scene (kernel/tests/golden.rs) under granbed 0.1's
+/// velocity-only step, as pinned in `golden.rs` before the projection was added (commit 2e88cea).
+const GOLDEN_CD_HASH_V01: u64 = 0x9405_778D_3001_3B6C;
+
+fn legacy() -> CdDef {
+    CdDef {
+        projection: 0.0,
+        closing: ClosingLaw::Full,
+        ..CdDef::default()
+    }
+}
+
+fn bed(theta_c_deg: f64, seed: u64) -> BedDef {
+    BedDef {
+        width: 8.0,
+        theta_c_deg,
+        seed,
+        ..BedDef::default()
+    }
+}
+
+#[test]
+#[cfg_attr(miri, ignore = "a CD deposition of hundreds of steps")]
+fn switched_off_it_is_the_velocity_only_scheme_bit_for_bit() {
+    let mut h = HeapCd::new(&bed(30.0, 7), &legacy(), 30, 0);
+    h.cd().deposit(30).unwrap();
+    for _ in 0..10 {
+        h.cd().step().unwrap();
+    }
+    assert_eq!(h.view().state_hash(), GOLDEN_CD_HASH_V01);
+}
+
+/// Deposits `n` disks one step at a time; returns (largest end-of-step overlap in d,
+/// unconverged steps, steps).
+fn deposit(def: &BedDef, cd: &CdDef, n: usize) -> (f64, u64, u64) {
+    let mut h = HeapCd::new(def, cd, n, 0);
+    let mut pen = 0.0f64;
+    for _ in 0..n {
+        h.cd().release().unwrap();
+        let (mut quiet, mut steps) = (0, 0);
+        while quiet < cd.settle.steps && steps < cd.settle.max_steps {
+            let s = h.cd().step().unwrap();
+            pen = pen.max(s.penetration_max);
+            quiet = if h.view().state().quiet_steps() > 0 {
+                quiet + 1
+            } else {
+                0
+            };
+            steps += 1;
+        }
+    }
+    let c = h.view().state().counters();
+    (pen, c.unconverged_steps, c.steps)
+}
+
+#[test]
+#[cfg_attr(miri, ignore = "CD depositions")]
+fn on_it_keeps_overlaps_below_a_thousandth_of_a_diameter() {
+    let mut cd = CdDef::default();
+    cd.solver.tolerance = 1e-4;
+    let mut old = legacy();
+    old.solver.tolerance = 1e-4;
+    let (mut unconv_new, mut unconv_old) = (0, 0);
+    for (theta, seed) in [(30.0, 1), (30.0, 2), (60.0, 3), (90.0, 4)] {
+        let def = bed(theta, seed);
+        let (pen, u, steps) = deposit(&def, &cd, 40);
+        assert!(
+            pen < 1e-3,
+            "theta_c {theta} seed {seed}: overlap {pen:.3e} d"
+        );
+        assert!(steps > 40);
+        unconv_new += u;
+        let (_, u_old, _) = deposit(&def, &old, 40);
+        unconv_old += u_old;
+    }
+    assert!(
+        unconv_new < unconv_old,
+        "unconverged steps: {unconv_new} with the projection, {unconv_old} without"
+    );
+}
+
+#[test]
+#[cfg_attr(miri, ignore = "a CD deposition and 500 steps")]
+fn a_bed_at_rest_creeps_no_more_than_the_solver_tolerance_allows() {
+    let cd = CdDef::default();
+    let mut h = HeapCd::new(&bed(30.0, 5), &cd, 25, 0);
+    h.cd().deposit(25).unwrap();
+    for _ in 0..400 {
+        h.cd().step().unwrap();
+    }
+    let before = h.disks.clone();
+    let steps = 100;
+    for _ in 0..steps {
+        h.cd().step().unwrap();
+    }
+    // A converged step leaves velocity errors of order tol g Δt, which move a disk by
+    // θ Δt tol g Δt per step (g in d/s²); the projection must not add a creep of its own.
+    let g = cd.gravity / cd.diameter_m;
+    let bound = steps as f64 * cd.theta * cd.dt * cd.solver.tolerance * g * cd.dt;
+    let moved = before
+        .iter()
+        .zip(&h.disks)
+        .map(|(a, b)| ((a.x - b.x).powi(2) + (a.y - b.y).powi(2)).sqrt())
+        .fold(0.0f64, f64::max);
+    assert!(
+        moved < bound,
+        "a bed at rest moved {moved:.3e} d in {steps} steps (bound {bound:.3e})"
+    );
+}
