@@ -213,7 +213,7 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     {
         return Err(Error::BadSnapshot);
     }
-    let plen = r.u64()? as usize;
+    let plen = usize::try_from(r.u64()?).map_err(|_| Error::BadSnapshot)?;
     let total = HEADER
         .checked_add(plen)
         .and_then(|v| v.checked_add(8))
