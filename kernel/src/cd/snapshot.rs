@@ -13,7 +13,7 @@
 //!
 //! | bytes | field |
 //! | --- | --- |
-//! | 172 | the bed, exactly as in a CA snapshot: definition, capacity, grid, counts, stream draws, CA counters |
+//! | 172 | the bed, exactly as in a CA snapshot (written and read by the same code, `crate::snapshot::format`): definition, capacity, grid, counts, stream draws, CA counters |
 //! | 160 | the `CdDef`: 14 f64, 11 u32 (enums as their index), one pad u32 |
 //! | 24 | contact capacity, contacts, bodies, `contacts_needed`, quiet steps, pad (u32) |
 //! | 8 | SWEEP stream draws |
@@ -46,26 +46,26 @@ use super::state::{
 };
 use crate::def::{BedDef, Bottom, Lateral};
 use crate::error::Error;
-use crate::grid::GridMut;
 use crate::rng::{self, Stream};
-use crate::snapshot::{HEADER, MAGIC, Reader, VERSION, Writer, checksum};
-use crate::storage::{BedMut, BedState, Counters, Disk, Fnv};
+use crate::snapshot::format::{
+    self, BED_PAYLOAD, BedPart, DISK_BYTES, HEADER, Reader, Writer, bed_layout,
+};
+use crate::storage::{BedState, Disk};
 
 /// Kind tag of a contact-dynamics bed.
 pub const KIND_CD: u32 = 2;
 
-const BED_PAYLOAD: usize = 5 * 8 + 8 + 3 * 4 + 3 * 4 + 3 * 4 + 3 * 8 + 8 * 8;
 const DEF_PAYLOAD: usize = 15 * 8 + 12 * 4;
 const STATE_PAYLOAD: usize = 6 * 4 + 8 + 8 * 8 + 5 * 8 + 8 * 4;
 const FIXED_PAYLOAD: usize = BED_PAYLOAD + DEF_PAYLOAD + STATE_PAYLOAD;
-const DISK_BYTES: usize = 24;
 const BODY_BYTES: usize = 6 * 8 + 2 * 4;
 const CONTACT_BYTES: usize = 4 * 4 + 6 * 8;
 
 /// The field list of the version-1 CD payload; its hash is the layout hash.
-const LAYOUT: &str = "v1 cd: bed[width radius radius_max base_radius theta_c_deg:f64 seed:u64 grid_rows lateral \
-bottom:u32 capacity ncol nrow:u32 len n_base:u32 pad:u32 drop radius tie:u64 counters:8u64] \
-cddef[diameter_m gravity dt v_max theta density mu_s alert_margin push_out tolerance max_factor \
+const LAYOUT: &str = concat!(
+    "v1 cd: bed[",
+    bed_layout!(),
+    "] cddef[diameter_m gravity dt v_max theta density mu_s alert_margin push_out tolerance max_factor \
 relaxation speed release_gap touch:f64 rolling_radius max_sweeps order check_interval stall_sweeps \
 cold_max_sweeps krylov krylov_every steps max_steps relax_max_steps krylov_growth:u32] \
 state[contact_capacity n_contacts bodies_len contacts_needed quiet pad:u32 sweep:u64 \
@@ -73,15 +73,12 @@ counters[steps sweeps unconverged stalled speed_clamps settle_cap_hits released 
 capacity_refusals]:u64 last[residual residual_max penetration_max kinetic_energy \
 max_speed:f64 sweeps contacts active rolling converged stalled clamped krylov_iterations:u32]] \
 disks:len*(x y r):f64 bodies:bodies_len*(vx vy w angle ux uy:f64 fixed reserved:u32) \
-contacts:n_contacts*(i j image case:u32 nx ny gap pn pt m:f64)";
+contacts:n_contacts*(i j image case:u32 nx ny gap pn pt m:f64)"
+);
 
 /// Hash of the CD payload's field list (FNV-1a 64): a reader of another layout refuses.
 pub fn layout_hash() -> u64 {
-    let mut h = Fnv::new();
-    for b in LAYOUT.bytes() {
-        h.u64(b as u64);
-    }
-    h.finish()
+    format::layout_hash(LAYOUT)
 }
 
 /// Bytes a snapshot of `cd` takes.
@@ -244,55 +241,9 @@ pub fn save(cd: &CdRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
     if out.len() < n {
         return Err(Error::StorageTooSmall);
     }
-    let bed = &cd.bed;
-    let bst = bed.state();
-    let d = bst.def();
     let st = cd.st;
-    let mut w = Writer {
-        buf: &mut out[..n],
-        at: 0,
-    };
-    w.bytes(&MAGIC);
-    w.u32(VERSION);
-    w.u32(KIND_CD);
-    w.u64(layout_hash());
-    w.u64((n - HEADER - 8) as u64);
-    // The bed, as the CA payload writes it.
-    for v in [
-        d.width,
-        d.radius,
-        d.radius_max,
-        d.base_radius,
-        d.theta_c_deg,
-    ] {
-        w.f64(v);
-    }
-    w.u64(d.seed);
-    w.u32(d.grid_rows);
-    w.u32(d.lateral as u32);
-    w.u32(d.bottom as u32);
-    w.u32(bst.capacity);
-    w.u32(bst.dims.ncol);
-    w.u32(bst.dims.nrow);
-    w.u32(bst.len);
-    w.u32(bst.n_base);
-    w.u32(0);
-    w.u64(bst.drop.draws());
-    w.u64(bst.radius.draws());
-    w.u64(bst.tie.draws());
-    let c = bst.counters;
-    for v in [
-        c.stuck_first,
-        c.stuck_after_fall,
-        c.stuck_second,
-        c.local_min,
-        c.floor,
-        c.rolled,
-        c.fell_off,
-        c.event_cap,
-    ] {
-        w.u64(v);
-    }
+    let mut w = Writer::start(&mut out[..n], KIND_CD, layout_hash());
+    format::write_bed(&mut w, cd.bed.state());
     write_def(&mut w, &st.def);
     for v in [
         st.contact_capacity,
@@ -363,11 +314,7 @@ pub fn save(cd: &CdRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
     ] {
         w.u32(v);
     }
-    for k in bed.disks() {
-        w.f64(k.x);
-        w.f64(k.y);
-        w.f64(k.r);
-    }
+    format::write_disks(&mut w, cd.bed.disks());
     for b in cd.bodies {
         for v in [b.vx, b.vy, b.w, b.angle, b.ux, b.uy] {
             w.f64(v);
@@ -384,8 +331,7 @@ pub fn save(cd: &CdRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
             w.f64(v);
         }
     }
-    let sum = checksum(&w.buf[..w.at]);
-    w.u64(sum);
+    w.seal();
     Ok(n)
 }
 
@@ -409,9 +355,7 @@ pub struct CdInfo {
 /// Everything [`restore`] needs from the bytes, all checked.
 struct Parsed {
     info: CdInfo,
-    n_base: u32,
-    draws: [u64; 3],
-    ca: Counters,
+    bed: BedPart,
     bodies_len: u32,
     contacts_needed: u32,
     quiet: u32,
@@ -435,91 +379,10 @@ const COUNTER_MAX: u64 = 1 << 62;
 
 fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     let bad = Error::BadSnapshot;
-    let mut r = Reader { buf: bytes, at: 0 };
-    if r.take::<8>()? != MAGIC
-        || r.u32()? != VERSION
-        || r.u32()? != KIND_CD
-        || r.u64()? != layout_hash()
-    {
-        return Err(bad);
-    }
-    let plen = usize::try_from(r.u64()?).map_err(|_| bad)?;
-    let total = HEADER
-        .checked_add(plen)
-        .and_then(|v| v.checked_add(8))
-        .ok_or(bad)?;
-    if bytes.len() < total || plen < FIXED_PAYLOAD {
-        return Err(bad);
-    }
-    let sum = u64::from_le_bytes(bytes[total - 8..total].try_into().map_err(|_| bad)?);
-    if checksum(&bytes[..total - 8]) != sum {
-        return Err(bad);
-    }
-    // The bed.
-    let f = [r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?];
-    let seed = r.u64()?;
-    let grid_rows = r.u32()?;
-    let lateral = match r.u32()? {
-        0 => Lateral::Periodic,
-        1 => Lateral::Walls,
-        _ => return Err(bad),
-    };
-    let bottom = match r.u32()? {
-        0 => Bottom::BaseRow,
-        1 => Bottom::Floor,
-        _ => return Err(bad),
-    };
-    let bed_def = BedDef {
-        width: f[0],
-        radius: f[1],
-        radius_max: f[2],
-        base_radius: f[3],
-        theta_c_deg: f[4],
-        seed,
-        grid_rows,
-        lateral,
-        bottom,
-    };
-    bed_def.validate().map_err(|_| bad)?;
-    let (cap, _ncol, _nrow) = (r.u32()?, r.u32()?, r.u32()?);
-    let (len, n_base) = (r.u32()?, r.u32()?);
-    if r.u32()? != 0 {
-        return Err(bad);
-    }
-    let draws = [r.u64()?, r.u64()?, r.u64()?];
-    let mut cv = [0u64; 8];
-    for v in cv.iter_mut() {
-        *v = r.u64()?;
-    }
-    if n_base as usize != bed_def.base_count()
-        || len < n_base
-        || cap < len
-        || cap as usize > crate::storage::MAX_CAPACITY
-    {
-        return Err(bad);
-    }
-    // CA counters of a CD bed: the CA part of the bed (deposited before CD took over) is at
-    // most every deposited disk; bounded so that later additions cannot overflow (F8).
-    let deposited = (len - n_base) as u64;
-    let finals = [cv[0], cv[1], cv[2], cv[3], cv[4], cv[7]]
-        .iter()
-        .try_fold(0u64, |a, &v| a.checked_add(v));
-    if finals.is_none_or(|s| s > deposited)
-        || cv[5] > deposited
-        || cv[6] > deposited.saturating_mul(u32::MAX as u64)
-    {
-        return Err(bad);
-    }
-    let ca = Counters {
-        stuck_first: cv[0],
-        stuck_after_fall: cv[1],
-        stuck_second: cv[2],
-        local_min: cv[3],
-        floor: cv[4],
-        rolled: cv[5],
-        fell_off: cv[6],
-        event_cap: cv[7],
-    };
+    let (mut r, plen) = Reader::open(bytes, KIND_CD, layout_hash(), FIXED_PAYLOAD)?;
+    let bed = format::read_bed(&mut r, KIND_CD)?;
+    let bed_def = bed.def;
+    let (len, deposited) = (bed.len, (bed.len - bed.n_base) as u64);
     // The CD definition and state.
     let cd_def = read_def(&mut r)?;
     cd_def.validate(&bed_def).map_err(|_| bad)?;
@@ -586,48 +449,22 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     if need != plen {
         return Err(bad);
     }
-    // Disks: the base row exactly where `BedMut::init` puts it; every other disk finite,
-    // inside the width, of a radius in the bed's range and at a height `add_disk` accepts
-    // (`state::height_bound`: a forged height made every top-down column scan endless, CA
-    // fuzz finding F6; a radius below the range gave NaN masses, F10).
-    let disks_at = r.at;
-    let rb = bed_def.base_radius;
-    let rmax = bed_def.max_radius();
+    // Disks: at a height `add_disk` accepts (`state::height_bound`).
     let gap = cd_def.settle.release_gap;
-    for i in 0..len as usize {
-        let d = Disk {
-            x: r.f64()?,
-            y: r.f64()?,
-            r: r.f64()?,
-        };
-        let ok = if i < n_base as usize {
-            d.x == (2 * i + 1) as f64 * rb && d.y == 0.0 && d.r == rb
-        } else {
-            d.x.is_finite()
-                && d.y.is_finite()
-                && d.y.abs() <= super::state::height_bound(&bed_def, gap, i)
-                && d.r >= bed_def.radius
-                && d.r <= rmax
-                && d.x >= 0.0
-                && d.x <= bed_def.width
-        };
-        if !ok {
-            return Err(bad);
-        }
-    }
+    let disks_at = format::check_disks(&mut r, &bed, bed_def.max_radius(), |i, y| {
+        y.abs() <= super::state::height_bound(&bed_def, gap, i)
+    })?;
     // Bodies: finite; the base row fixed; fixed disks at rest.
     let bodies_at = r.at;
     for i in 0..nbod as usize {
-        let mut v = [0.0f64; 6];
-        for x in v.iter_mut() {
-            *x = r.f64()?;
-        }
-        let (fx, res) = (r.u32()?, r.u32()?);
-        let ok = v.iter().all(|x| x.is_finite())
-            && fx <= 1
-            && res == 0
-            && (i >= n_base as usize || fx == 1)
-            && (fx == 0 || (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0));
+        let b = read_body(&mut r)?;
+        let ok = [b.vx, b.vy, b.w, b.angle, b.ux, b.uy]
+            .iter()
+            .all(|x| x.is_finite())
+            && b.fixed <= 1
+            && b.reserved == 0
+            && (i >= bed.n_base as usize || b.fixed == 1)
+            && (b.fixed == 0 || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0));
         if !ok {
             return Err(bad);
         }
@@ -643,18 +480,7 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
     let floor = bed_def.bottom == Bottom::Floor;
     let mut prev: Option<(u32, u32, i32)> = None;
     for _ in 0..nc {
-        let c = CdContact {
-            i: r.u32()?,
-            j: r.u32()?,
-            image: r.u32()? as i32,
-            case: r.u32()?,
-            nx: r.f64()?,
-            ny: r.f64()?,
-            gap: r.f64()?,
-            pn: r.f64()?,
-            pt: r.f64()?,
-            m: r.f64()?,
-        };
+        let c = read_contact(&mut r)?;
         let j_ok = match c.j {
             WALL_LEFT | WALL_RIGHT => walls && c.image == 0,
             FLOOR => floor && c.image == 0,
@@ -681,13 +507,11 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
             bed_def,
             cd_def,
             len: len as usize,
-            capacity: cap as usize,
+            capacity: bed.capacity as usize,
             contacts: nc as usize,
             contact_capacity: ccap as usize,
         },
-        n_base,
-        draws,
-        ca,
+        bed,
         bodies_len: nbod,
         contacts_needed,
         quiet,
@@ -732,13 +556,9 @@ pub fn restore<'a>(
     {
         return Err(Error::StorageTooSmall);
     }
+    // All checks passed: write.
     let seed = i.bed_def.seed;
-    bst.len = i.len as u32;
-    bst.n_base = p.n_base;
-    bst.drop = Stream::at(seed, rng::DROP, p.draws[0]);
-    bst.radius = Stream::at(seed, rng::RADIUS, p.draws[1]);
-    bst.tie = Stream::at(seed, rng::TIE, p.draws[2]);
-    bst.counters = p.ca;
+    p.bed.apply(&mut bst);
     cst.u = Units::new(&i.cd_def, &i.bed_def);
     cst.n_contacts = i.contacts as u32;
     cst.bodies_len = p.bodies_len;
@@ -747,53 +567,49 @@ pub fn restore<'a>(
     cst.sweep = Stream::at(seed, rng::SWEEP, p.sweep_draws);
     cst.counters = p.counters;
     cst.last = p.last;
-    // All checks passed: write.
     let mut r = Reader {
         buf: bytes,
-        at: p.disks_at,
+        at: p.disks_at + DISK_BYTES * i.len,
     };
-    for slot in disks[..i.len].iter_mut() {
-        *slot = Disk {
-            x: r.f64()?,
-            y: r.f64()?,
-            r: r.f64()?,
-        };
-    }
     for b in bodies[..p.bodies_len as usize].iter_mut() {
-        *b = Body {
-            vx: r.f64()?,
-            vy: r.f64()?,
-            w: r.f64()?,
-            angle: r.f64()?,
-            ux: r.f64()?,
-            uy: r.f64()?,
-            fixed: r.u32()?,
-            reserved: r.u32()?,
-            work: [0.0; 3],
-        };
+        *b = read_body(&mut r)?;
     }
     for c in contacts[..i.contacts].iter_mut() {
-        *c = CdContact {
-            i: r.u32()?,
-            j: r.u32()?,
-            image: r.u32()? as i32,
-            case: r.u32()?,
-            nx: r.f64()?,
-            ny: r.f64()?,
-            gap: r.f64()?,
-            pn: r.f64()?,
-            pt: r.f64()?,
-            m: r.f64()?,
-        };
+        *c = read_contact(&mut r)?;
     }
-    *bed_state = bst;
     *state = cst;
-    GridMut {
-        dims: bed_state.dims,
-        words: grid,
-        next,
-    }
-    .rebuild(disks, i.len);
-    let bed = BedMut::attach(bed_state, disks, next, grid)?;
+    *bed_state = bst;
+    let bed = format::install_bed(bytes, p.disks_at, bed_state, disks, next, grid)?;
     CdMut::attach(bed, state, bodies, contacts, slots)
+}
+
+/// Reads a body as [`save`] writes it (the Krylov scratch is not saved: zero).
+fn read_body(r: &mut Reader<'_>) -> Result<Body, Error> {
+    Ok(Body {
+        vx: r.f64()?,
+        vy: r.f64()?,
+        w: r.f64()?,
+        angle: r.f64()?,
+        ux: r.f64()?,
+        uy: r.f64()?,
+        fixed: r.u32()?,
+        reserved: r.u32()?,
+        work: [0.0; 3],
+    })
+}
+
+/// Reads a contact as [`save`] writes it.
+fn read_contact(r: &mut Reader<'_>) -> Result<CdContact, Error> {
+    Ok(CdContact {
+        i: r.u32()?,
+        j: r.u32()?,
+        image: r.u32()? as i32,
+        case: r.u32()?,
+        nx: r.f64()?,
+        ny: r.f64()?,
+        gap: r.f64()?,
+        pn: r.f64()?,
+        pt: r.f64()?,
+        m: r.f64()?,
+    })
 }
