@@ -59,11 +59,10 @@ pub struct GbDisk {
 
 impl From<Disk> for GbDisk {
     fn from(d: Disk) -> Self {
-        GbDisk {
-            x: d.x,
-            y: d.y,
-            r: d.r,
-        }
+        // Exhaustive destructuring (no `..`): a field added to either struct does not compile
+        // until this conversion handles it.
+        let Disk { x, y, r } = d;
+        GbDisk { x, y, r }
     }
 }
 
@@ -92,15 +91,27 @@ pub struct GbCounters {
 
 impl From<Counters> for GbCounters {
     fn from(c: Counters) -> Self {
+        // Exhaustive destructuring (no `..`): a field added to either struct does not compile
+        // until this conversion handles it.
+        let Counters {
+            stuck_first,
+            stuck_after_fall,
+            stuck_second,
+            local_min,
+            floor,
+            rolled,
+            fell_off,
+            event_cap,
+        } = c;
         GbCounters {
-            stuck_first: c.stuck_first,
-            stuck_after_fall: c.stuck_after_fall,
-            stuck_second: c.stuck_second,
-            local_min: c.local_min,
-            floor: c.floor,
-            rolled: c.rolled,
-            fell_off: c.fell_off,
-            event_cap: c.event_cap,
+            stuck_first,
+            stuck_after_fall,
+            stuck_second,
+            local_min,
+            floor,
+            rolled,
+            fell_off,
+            event_cap,
         }
     }
 }

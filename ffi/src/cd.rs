@@ -521,45 +521,81 @@ mod imp {
     impl GbCdDef {
         /// The C mirror of a kernel CD definition, cookie set.
         pub fn from_kernel(d: &CdDef) -> GbCdDef {
-            let s = &d.solver;
-            let t = &d.settle;
+            // Exhaustive destructuring (no `..`) here and in `to_kernel`: a field added to
+            // CdDef, SolverDef, SettleDef or GbCdDef does not compile until both conversions
+            // handle it.
+            let CdDef {
+                diameter_m,
+                gravity,
+                dt,
+                v_max,
+                theta,
+                density,
+                mu_s,
+                rolling_radius,
+                alert_margin,
+                push_out,
+                touch,
+                solver,
+                settle,
+            } = *d;
+            let SolverDef {
+                tolerance,
+                max_factor,
+                max_sweeps,
+                relaxation,
+                order,
+                check_interval,
+                stall_sweeps,
+                cold_max_sweeps,
+                krylov,
+                krylov_every,
+                krylov_growth,
+            } = solver;
+            let SettleDef {
+                speed,
+                steps,
+                max_steps,
+                relax_max_steps,
+                release_gap,
+            } = settle;
             GbCdDef {
-                diameter_m: d.diameter_m,
-                gravity: d.gravity,
-                dt: d.dt,
-                v_max: d.v_max,
-                theta: d.theta,
-                density: d.density,
-                mu_s: d.mu_s,
-                alert_margin: d.alert_margin,
-                push_out: d.push_out,
-                tolerance: s.tolerance,
-                max_factor: s.max_factor,
-                relaxation: s.relaxation,
-                settle_speed: t.speed,
-                release_gap: t.release_gap,
-                rolling_radius: match d.rolling_radius {
+                diameter_m,
+                gravity,
+                dt,
+                v_max,
+                theta,
+                density,
+                mu_s,
+                alert_margin,
+                push_out,
+                tolerance,
+                max_factor,
+                relaxation,
+                settle_speed: speed,
+                release_gap,
+                rolling_radius: match rolling_radius {
                     RollingRadius::Candidate => GbRollingRadius::Candidate as u32,
                     RollingRadius::Reduced => GbRollingRadius::Reduced as u32,
                     RollingRadius::Mean => GbRollingRadius::Mean as u32,
                     RollingRadius::Max => GbRollingRadius::Max as u32,
                 },
-                order: match s.order {
+                order: match order {
                     SweepOrder::Forward => GbSweepOrder::Forward as u32,
                     SweepOrder::Alternating => GbSweepOrder::Alternating as u32,
                     SweepOrder::Shuffled => GbSweepOrder::Shuffled as u32,
                 },
-                max_sweeps: s.max_sweeps,
-                cold_max_sweeps: s.cold_max_sweeps,
-                check_interval: s.check_interval,
-                stall_sweeps: s.stall_sweeps,
-                krylov: s.krylov,
-                krylov_every: s.krylov_every,
-                settle_steps: t.steps,
-                settle_max_steps: t.max_steps,
-                relax_max_steps: t.relax_max_steps,
-                krylov_growth: s.krylov_growth,
-                touch: d.touch,
+                max_sweeps,
+                cold_max_sweeps,
+                check_interval,
+                stall_sweeps,
+                krylov,
+                krylov_every,
+                settle_steps: steps,
+                settle_max_steps: max_steps,
+                relax_max_steps,
+                krylov_growth,
+                touch,
                 cookie: CD_DEF_COOKIE,
             }
         }
@@ -567,73 +603,122 @@ mod imp {
         /// The kernel definition, after checking the cookie and the enum fields (the values are
         /// checked by the kernel's `CdDef::validate` where they are used).
         pub fn to_kernel(&self) -> Result<CdDef, GbStatus> {
-            if self.cookie != CD_DEF_COOKIE {
+            let GbCdDef {
+                diameter_m,
+                gravity,
+                dt,
+                v_max,
+                theta,
+                density,
+                mu_s,
+                alert_margin,
+                push_out,
+                tolerance,
+                max_factor,
+                relaxation,
+                settle_speed,
+                release_gap,
+                rolling_radius,
+                order,
+                max_sweeps,
+                cold_max_sweeps,
+                check_interval,
+                stall_sweeps,
+                krylov,
+                krylov_every,
+                settle_steps,
+                settle_max_steps,
+                relax_max_steps,
+                krylov_growth,
+                touch,
+                cookie,
+            } = *self;
+            if cookie != CD_DEF_COOKIE {
                 return Err(GbStatus::UninitializedDef);
             }
-            let rolling_radius = match self.rolling_radius {
+            let rolling_radius = match rolling_radius {
                 0 => RollingRadius::Candidate,
                 1 => RollingRadius::Reduced,
                 2 => RollingRadius::Mean,
                 3 => RollingRadius::Max,
                 _ => return Err(GbStatus::InvalidEnum),
             };
-            let order = match self.order {
+            let order = match order {
                 0 => SweepOrder::Forward,
                 1 => SweepOrder::Alternating,
                 2 => SweepOrder::Shuffled,
                 _ => return Err(GbStatus::InvalidEnum),
             };
             Ok(CdDef {
-                diameter_m: self.diameter_m,
-                gravity: self.gravity,
-                dt: self.dt,
-                v_max: self.v_max,
-                theta: self.theta,
-                density: self.density,
-                mu_s: self.mu_s,
+                diameter_m,
+                gravity,
+                dt,
+                v_max,
+                theta,
+                density,
+                mu_s,
                 rolling_radius,
-                alert_margin: self.alert_margin,
-                push_out: self.push_out,
-                touch: self.touch,
+                alert_margin,
+                push_out,
+                touch,
                 solver: SolverDef {
-                    tolerance: self.tolerance,
-                    max_factor: self.max_factor,
-                    max_sweeps: self.max_sweeps,
-                    relaxation: self.relaxation,
+                    tolerance,
+                    max_factor,
+                    max_sweeps,
+                    relaxation,
                     order,
-                    check_interval: self.check_interval,
-                    stall_sweeps: self.stall_sweeps,
-                    cold_max_sweeps: self.cold_max_sweeps,
-                    krylov: self.krylov,
-                    krylov_every: self.krylov_every,
-                    krylov_growth: self.krylov_growth,
+                    check_interval,
+                    stall_sweeps,
+                    cold_max_sweeps,
+                    krylov,
+                    krylov_every,
+                    krylov_growth,
                 },
                 settle: SettleDef {
-                    speed: self.settle_speed,
-                    steps: self.settle_steps,
-                    max_steps: self.settle_max_steps,
-                    relax_max_steps: self.relax_max_steps,
-                    release_gap: self.release_gap,
+                    speed: settle_speed,
+                    steps: settle_steps,
+                    max_steps: settle_max_steps,
+                    relax_max_steps,
+                    release_gap,
                 },
             })
         }
     }
 
+    // The conversions of results below destructure the kernel value exhaustively (no `..`),
+    // so a field added to it does not compile until the C struct carries it or the
+    // conversion says why not; the C struct literal is exhaustive by itself.
     impl From<StepStats> for GbStepStats {
         fn from(s: StepStats) -> Self {
+            let StepStats {
+                residual,
+                residual_max,
+                penetration_max,
+                kinetic_energy,
+                max_speed,
+                sweeps,
+                contacts,
+                active,
+                rolling,
+                converged,
+                stalled,
+                clamped,
+                // Not in the C struct (added to the kernel after the C ABI was fixed).
+                krylov_iterations: _,
+            } = s;
             GbStepStats {
-                residual: s.residual,
-                residual_max: s.residual_max,
-                penetration_max: s.penetration_max,
-                kinetic_energy: s.kinetic_energy,
-                max_speed: s.max_speed,
-                sweeps: s.sweeps,
-                contacts: s.contacts,
-                active: s.active,
-                rolling: s.rolling,
-                converged: s.converged,
-                stalled: s.stalled,
-                clamped: s.clamped,
+                residual,
+                residual_max,
+                penetration_max,
+                kinetic_energy,
+                max_speed,
+                sweeps,
+                contacts,
+                active,
+                rolling,
+                converged,
+                stalled,
+                clamped,
                 reserved: 0,
             }
         }
@@ -641,30 +726,51 @@ mod imp {
 
     impl From<RunSummary> for GbRunSummary {
         fn from(s: RunSummary) -> Self {
+            let RunSummary {
+                steps,
+                sweeps_mean,
+                residual_max,
+                penetration_max,
+                unconverged_steps,
+                settle_cap_hits,
+                sweeps,
+                residual_contact_max,
+                disks,
+                contacts_max,
+            } = s;
             GbRunSummary {
-                steps: s.steps,
-                sweeps_mean: s.sweeps_mean,
-                residual_max: s.residual_max,
-                penetration_max: s.penetration_max,
-                unconverged_steps: s.unconverged_steps,
-                settle_cap_hits: s.settle_cap_hits,
-                sweeps: s.sweeps,
-                residual_contact_max: s.residual_contact_max,
-                disks: s.disks,
-                contacts_max: s.contacts_max,
+                steps,
+                sweeps_mean,
+                residual_max,
+                penetration_max,
+                unconverged_steps,
+                settle_cap_hits,
+                sweeps,
+                residual_contact_max,
+                disks,
+                contacts_max,
             }
         }
     }
 
     impl From<RelaxSummary> for GbRelaxSummary {
         fn from(s: RelaxSummary) -> Self {
+            let RelaxSummary {
+                run,
+                rho_before,
+                rho_after,
+                disp_max,
+                disp_mean,
+                settled,
+                reserved: _,
+            } = s;
             GbRelaxSummary {
-                run: s.run.into(),
-                rho_before: s.rho_before,
-                rho_after: s.rho_after,
-                disp_max: s.disp_max,
-                disp_mean: s.disp_mean,
-                settled: s.settled,
+                run: run.into(),
+                rho_before,
+                rho_after,
+                disp_max,
+                disp_mean,
+                settled,
                 reserved: 0,
             }
         }
@@ -672,29 +778,52 @@ mod imp {
 
     impl From<CdCounters> for GbCdCounters {
         fn from(c: CdCounters) -> Self {
+            let CdCounters {
+                steps,
+                sweeps,
+                unconverged_steps,
+                stalled_steps,
+                speed_clamps,
+                settle_cap_hits,
+                released,
+                capacity_refusals,
+            } = c;
             GbCdCounters {
-                steps: c.steps,
-                sweeps: c.sweeps,
-                unconverged_steps: c.unconverged_steps,
-                stalled_steps: c.stalled_steps,
-                speed_clamps: c.speed_clamps,
-                settle_cap_hits: c.settle_cap_hits,
-                released: c.released,
-                capacity_refusals: c.capacity_refusals,
+                steps,
+                sweeps,
+                unconverged_steps,
+                stalled_steps,
+                speed_clamps,
+                settle_cap_hits,
+                released,
+                capacity_refusals,
             }
         }
     }
 
     impl From<Body> for GbBody {
         fn from(b: Body) -> Self {
+            // `..`: the kernel's private Krylov scratch, the one field outside the crate's
+            // reach (a new public field of Body is not caught here).
+            let Body {
+                vx,
+                vy,
+                w,
+                angle,
+                ux,
+                uy,
+                fixed,
+                reserved: _,
+                ..
+            } = b;
             GbBody {
-                vx: b.vx,
-                vy: b.vy,
-                w: b.w,
-                angle: b.angle,
-                ux: b.ux,
-                uy: b.uy,
-                fixed: b.fixed,
+                vx,
+                vy,
+                w,
+                angle,
+                ux,
+                uy,
+                fixed,
                 reserved: 0,
             }
         }
@@ -702,17 +831,29 @@ mod imp {
 
     impl From<ContactForce> for GbContactForce {
         fn from(c: ContactForce) -> Self {
+            let ContactForce {
+                nx,
+                ny,
+                normal,
+                tangential,
+                torque,
+                mobilisation,
+                i,
+                j,
+                case,
+                image,
+            } = c;
             GbContactForce {
-                nx: c.nx,
-                ny: c.ny,
-                normal: c.normal,
-                tangential: c.tangential,
-                torque: c.torque,
-                mobilisation: c.mobilisation,
-                i: c.i,
-                j: c.j,
-                local_case: c.case,
-                image: c.image,
+                nx,
+                ny,
+                normal,
+                tangential,
+                torque,
+                mobilisation,
+                i,
+                j,
+                local_case: case,
+                image,
             }
         }
     }

@@ -75,19 +75,32 @@ pub struct GbBedDef {
 impl GbBedDef {
     /// The C mirror of a kernel definition, cookie set.
     pub fn from_kernel(d: &BedDef) -> GbBedDef {
+        // Exhaustive destructuring (no `..`) here and in `to_kernel`: a field added to either
+        // struct does not compile until both conversions handle it.
+        let BedDef {
+            width,
+            radius,
+            radius_max,
+            base_radius,
+            theta_c_deg,
+            seed,
+            grid_rows,
+            lateral,
+            bottom,
+        } = *d;
         GbBedDef {
-            width: d.width,
-            radius: d.radius,
-            radius_max: d.radius_max,
-            base_radius: d.base_radius,
-            theta_c_deg: d.theta_c_deg,
-            seed: d.seed,
-            grid_rows: d.grid_rows,
-            lateral: match d.lateral {
+            width,
+            radius,
+            radius_max,
+            base_radius,
+            theta_c_deg,
+            seed,
+            grid_rows,
+            lateral: match lateral {
                 Lateral::Periodic => GbLateral::Periodic as u32,
                 Lateral::Walls => GbLateral::Walls as u32,
             },
-            bottom: match d.bottom {
+            bottom: match bottom {
                 Bottom::BaseRow => GbBottom::BaseRow as u32,
                 Bottom::Floor => GbBottom::Floor as u32,
             },
@@ -98,27 +111,39 @@ impl GbBedDef {
     /// The kernel definition, after checking the cookie and the enum fields. The values
     /// themselves are checked by the kernel (`BedDef::validate`) where they are used.
     pub fn to_kernel(&self) -> Result<BedDef, GbStatus> {
-        if self.cookie != BED_DEF_COOKIE {
+        let GbBedDef {
+            width,
+            radius,
+            radius_max,
+            base_radius,
+            theta_c_deg,
+            seed,
+            grid_rows,
+            lateral,
+            bottom,
+            cookie,
+        } = *self;
+        if cookie != BED_DEF_COOKIE {
             return Err(GbStatus::UninitializedDef);
         }
-        let lateral = match self.lateral {
+        let lateral = match lateral {
             0 => Lateral::Periodic,
             1 => Lateral::Walls,
             _ => return Err(GbStatus::InvalidEnum),
         };
-        let bottom = match self.bottom {
+        let bottom = match bottom {
             0 => Bottom::BaseRow,
             1 => Bottom::Floor,
             _ => return Err(GbStatus::InvalidEnum),
         };
         Ok(BedDef {
-            width: self.width,
-            radius: self.radius,
-            radius_max: self.radius_max,
-            base_radius: self.base_radius,
-            theta_c_deg: self.theta_c_deg,
-            seed: self.seed,
-            grid_rows: self.grid_rows,
+            width,
+            radius,
+            radius_max,
+            base_radius,
+            theta_c_deg,
+            seed,
+            grid_rows,
             lateral,
             bottom,
         })

@@ -93,10 +93,17 @@ pub struct GbMetricsDef {
 impl GbMetricsDef {
     /// The C mirror of a kernel metrics definition, cookie set.
     pub fn from_kernel(d: &MetricsDef) -> GbMetricsDef {
+        // Exhaustive destructuring (no `..`) here and in `to_kernel`: a field added to either
+        // struct does not compile until both conversions handle it.
+        let MetricsDef {
+            contact_tol,
+            band,
+            samples_per_d,
+        } = *d;
         GbMetricsDef {
-            contact_tol: d.contact_tol,
-            samples_per_d: d.samples_per_d,
-            band: match d.band {
+            contact_tol,
+            samples_per_d,
+            band: match band {
                 Band::Standard => GbBand::Standard as u32,
                 Band::Bottom70 => GbBand::Bottom70 as u32,
             },
@@ -109,25 +116,31 @@ impl GbMetricsDef {
     /// ranges the kernel's `measure` enforces (so that the contact list and the histogram,
     /// which the kernel does not validate, refuse the same values).
     pub fn to_kernel(&self) -> Result<MetricsDef, GbStatus> {
-        if self.cookie != METRICS_DEF_COOKIE {
+        let GbMetricsDef {
+            contact_tol,
+            samples_per_d,
+            band,
+            cookie,
+            reserved,
+        } = *self;
+        if cookie != METRICS_DEF_COOKIE {
             return Err(GbStatus::UninitializedDef);
         }
-        let band = match self.band {
+        let band = match band {
             0 => Band::Standard,
             1 => Band::Bottom70,
             _ => return Err(GbStatus::InvalidEnum),
         };
-        if !self.contact_tol.is_finite() {
+        if !contact_tol.is_finite() {
             return Err(GbStatus::NonFinite);
         }
-        if !(0.0..0.1).contains(&self.contact_tol) || self.samples_per_d == 0 || self.reserved != 0
-        {
+        if !(0.0..0.1).contains(&contact_tol) || samples_per_d == 0 || reserved != 0 {
             return Err(GbStatus::InvalidArgument);
         }
         Ok(MetricsDef {
-            contact_tol: self.contact_tol,
+            contact_tol,
             band,
-            samples_per_d: self.samples_per_d,
+            samples_per_d,
         })
     }
 }
@@ -186,25 +199,47 @@ pub struct GbMetrics {
 
 impl From<Metrics> for GbMetrics {
     fn from(m: Metrics) -> Self {
+        // Exhaustive destructuring (no `..`): a field added to either struct does not compile
+        // until this conversion handles it.
+        let Metrics {
+            deposited,
+            contacts,
+            z,
+            p,
+            bulk_disks,
+            z_bulk,
+            p_bulk,
+            fabric,
+            anisotropy,
+            theta_f_deg,
+            rho,
+            band_valid,
+            band_y0,
+            band_y1,
+            h_min,
+            h_mean,
+            h_max,
+            counters,
+        } = m;
         GbMetrics {
-            deposited: m.deposited,
-            contacts: m.contacts,
-            z: m.z,
-            p: m.p,
-            bulk_disks: m.bulk_disks,
-            z_bulk: m.z_bulk,
-            p_bulk: m.p_bulk,
-            fabric: m.fabric,
-            anisotropy: m.anisotropy,
-            theta_f_deg: m.theta_f_deg,
-            rho: m.rho,
-            band_y0: m.band_y0,
-            band_y1: m.band_y1,
-            h_min: m.h_min,
-            h_mean: m.h_mean,
-            h_max: m.h_max,
-            counters: m.counters.into(),
-            band_valid: m.band_valid as u32,
+            deposited,
+            contacts,
+            z,
+            p,
+            bulk_disks,
+            z_bulk,
+            p_bulk,
+            fabric,
+            anisotropy,
+            theta_f_deg,
+            rho,
+            band_y0,
+            band_y1,
+            h_min,
+            h_mean,
+            h_max,
+            counters: counters.into(),
+            band_valid: band_valid as u32,
             reserved: 0,
         }
     }
@@ -227,12 +262,10 @@ pub struct GbContact {
 
 impl From<Contact> for GbContact {
     fn from(c: Contact) -> Self {
-        GbContact {
-            nx: c.nx,
-            ny: c.ny,
-            i: c.i,
-            j: c.j,
-        }
+        // Exhaustive destructuring (no `..`): a field added to either struct does not compile
+        // until this conversion handles it.
+        let Contact { nx, ny, i, j } = c;
+        GbContact { nx, ny, i, j }
     }
 }
 
