@@ -45,6 +45,9 @@ pub mod geometry;
 pub mod grid;
 pub mod metrics;
 pub mod rng;
+#[cfg(feature = "cd")]
+#[doc(hidden)]
+pub mod scenes;
 #[cfg(feature = "snapshot")]
 pub mod snapshot;
 pub mod storage;

@@ -23,6 +23,7 @@
 #[path = "cd_common/mod.rs"]
 mod cd_common;
 use cd_common::*;
+use granbed::scenes::{self, Placed, bed, dt_scaled, floor};
 use granbed::{BedDef, Bottom, CdDef, Error, StepStats};
 
 const PEN_TRANSIENT: f64 = 0.1;
@@ -195,14 +196,6 @@ fn deposit(h: &mut HeapCd, n: usize) -> Record {
     rec
 }
 
-fn bed(width: f64, theta: f64) -> BedDef {
-    BedDef {
-        width,
-        theta_c_deg: theta,
-        ..BedDef::default()
-    }
-}
-
 /// A checked deposition that must pass every check, final overlap included.
 fn deposition_passes(def: &BedDef, cd: &CdDef, n: usize) -> (HeapCd, Record) {
     let mut h = HeapCd::new(def, cd, n, 0);
@@ -226,12 +219,13 @@ fn deposition_passes(def: &BedDef, cd: &CdDef, n: usize) -> (HeapCd, Record) {
     (h, rec)
 }
 
-fn scene(def: &BedDef, disks: &[(f64, f64, bool)], steps: u32) -> (HeapCd, Record) {
+/// A hand-built scene (`granbed::scenes`) stepped `steps` times with every check.
+fn scene(def: &BedDef, disks: &[Placed], steps: u32) -> (HeapCd, Record) {
     let mut h = HeapCd::new(def, &CdDef::default(), disks.len(), 0);
     {
         let mut c = h.cd();
-        for &(x, y, fx) in disks {
-            c.add_disk(x, y, 0.5, fx).unwrap();
+        for &(x, y, r, fx) in disks {
+            c.add_disk(x, y, r, fx).unwrap();
         }
     }
     let mut rec = Record {
@@ -255,8 +249,7 @@ fn moved(h: &HeapCd) -> f64 {
 #[test]
 fn exactly_vertical_stack_stays_exactly_vertical_at_theta_c_30_and_0() {
     for theta in [30.0, 0.0] {
-        let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, false)).collect();
-        let (h, rec) = scene(&floor_def(4.0, theta), &v, 300);
+        let (h, rec) = scene(&floor(4.0, theta), &scenes::vertical_stack(), 300);
         // theta = 0 exactly: every force is vertical, so nothing can break the symmetry.
         for d in &h.disks[..20] {
             assert_eq!(d.x, 2.0, "theta_c {theta}: {d:?}");
@@ -271,12 +264,10 @@ fn exactly_vertical_stack_stays_exactly_vertical_at_theta_c_30_and_0() {
 
 #[test]
 fn disk_released_exactly_at_tangency_with_two_stays_put() {
-    let y = 0.5 + 0.75f64.sqrt();
-    let (h, rec) = scene(
-        &floor_def(4.0, 30.0),
-        &[(1.5, 0.5, false), (2.5, 0.5, false), (2.0, y, false)],
-        300,
-    );
+    let v = scenes::tangent2();
+    // Exactly tangent: the centre 0.5 + sqrt(0.75) above the floor, 1 from both supports.
+    assert_eq!(v[2].1, 0.5 + 0.75f64.sqrt());
+    let (h, rec) = scene(&floor(4.0, 30.0), &v, 300);
     assert_eq!(rec.unconverged, 0);
     assert!(moved(&h) < 1e-6, "moved {}", moved(&h));
     assert!(overlap_max(&h) <= PEN_FINAL);
@@ -285,11 +276,7 @@ fn disk_released_exactly_at_tangency_with_two_stays_put() {
 #[test]
 fn disk_dropped_above_a_symmetric_pocket_settles_in_it() {
     // Supports 1.5 d apart (fixed), the disk dropped on the axis from y = 2.
-    let (h, _) = scene(
-        &floor_def(4.0, 30.0),
-        &[(1.25, 0.5, true), (2.75, 0.5, true), (2.0, 2.0, false)],
-        600,
-    );
+    let (h, _) = scene(&floor(4.0, 30.0), &scenes::pocket(), 600);
     let d = h.disks[2];
     assert!(h.cst.quiet_steps() >= 10, "not settled");
     // docs/cd.md §10: captured by the first support, up to ~0.05 d beside the axis.
@@ -299,12 +286,9 @@ fn disk_dropped_above_a_symmetric_pocket_settles_in_it() {
 
 #[test]
 fn disk_on_two_disks_touching_across_the_periodic_seam_stays_put() {
-    let y = 0.5 + 0.75f64.sqrt();
-    let (h, rec) = scene(
-        &floor_def(4.0, 30.0),
-        &[(0.5, 0.5, false), (3.5, 0.5, false), (0.0, y, false)],
-        300,
-    );
+    let v = scenes::seam();
+    assert_eq!(v[2].1, 0.5 + 0.75f64.sqrt());
+    let (h, rec) = scene(&floor(4.0, 30.0), &v, 300);
     // Two floor contacts, the pair across the seam, two under the top disk.
     assert_eq!(h.cst.contact_count(), 5);
     assert_eq!(rec.unconverged, 0);
@@ -330,15 +314,8 @@ fn theta_c_0_deposition_stays_finite_and_bounded_and_reports_non_convergence() {
 
 #[test]
 fn time_step_and_velocity_barrier_extremes_pass_every_check() {
-    let scaled = |k: f64| {
-        let mut d = CdDef::default();
-        d.dt *= k;
-        d.settle.steps = ((10.0 / k).ceil()) as u32;
-        d.settle.max_steps = ((4000.0 / k).ceil()) as u32;
-        d
-    };
-    deposition_passes(&bed(8.0, 30.0), &scaled(0.1), 6);
-    deposition_passes(&bed(8.0, 30.0), &scaled(3.0), 10);
+    deposition_passes(&bed(8.0, 30.0), &dt_scaled(0.1), 6);
+    deposition_passes(&bed(8.0, 30.0), &dt_scaled(3.0), 10);
     let slow = CdDef {
         v_max: 0.003,
         ..CdDef::default()
@@ -354,30 +331,7 @@ fn time_step_and_velocity_barrier_extremes_pass_every_check() {
 #[test]
 fn definitions_beyond_the_alert_rule_are_refused_and_nothing_is_built() {
     let def = bed(16.0, 30.0);
-    let d0 = CdDef::default();
-    for (what, cd) in [
-        (
-            "dt x 10",
-            CdDef {
-                dt: d0.dt * 10.0,
-                ..d0
-            },
-        ),
-        (
-            "v_max x 100",
-            CdDef {
-                v_max: d0.v_max * 100.0,
-                ..d0
-            },
-        ),
-        (
-            "d = 1e-6 m, default dt",
-            CdDef {
-                diameter_m: 1e-6,
-                ..d0
-            },
-        ),
-    ] {
+    for (what, cd) in scenes::beyond_alert_rule() {
         assert_eq!(cd.validate(&def), Err(Error::InvalidArgument), "{what}");
         assert!(
             granbed::CdLayout::for_def(&def, &cd, 32, 160).is_err(),
@@ -404,12 +358,7 @@ fn rolling_friction_very_large_passes_every_check() {
 
 #[test]
 fn polydisperse_one_to_ten_passes_every_check() {
-    let def = BedDef {
-        radius: 0.05,
-        radius_max: 0.5,
-        ..bed(8.0, 30.0)
-    };
-    deposition_passes(&def, &CdDef::default(), 15);
+    deposition_passes(&scenes::polydisperse(8.0, 0.05), &CdDef::default(), 15);
 }
 
 #[test]
@@ -419,12 +368,13 @@ fn narrow_column_passes_every_check() {
 
 /// A floor bed whose base is a fixed row of unit disks at height `y0`, `n` disks deposited.
 fn raised(y0: f64, n: usize) -> HeapCd {
-    let def = floor_def(8.0, 30.0);
+    let def = floor(8.0, 30.0);
     let mut h = HeapCd::new(&def, &CdDef::default(), n + 8, 0);
     {
         let mut c = h.cd();
         for k in 0..8 {
-            c.add_disk(k as f64 + 0.5, y0, 0.5, true).unwrap();
+            let (x, y, r, fixed) = scenes::row_disk(k, y0);
+            c.add_disk(x, y, r, fixed).unwrap();
         }
     }
     let rec = deposit(&mut h, n);
@@ -445,13 +395,7 @@ fn bed_at_a_million_diameters_matches_the_bed_at_the_origin() {
 #[test]
 fn micrometre_disks_with_scaled_time_step_match_the_centimetre_bed() {
     // Same alpha and same g dt^2 / d: the same dimensionless problem.
-    let d0 = CdDef::default();
-    let tiny = CdDef {
-        diameter_m: 1e-6,
-        dt: d0.dt * 1e-2,
-        v_max: d0.v_max * 1e-2,
-        ..d0
-    };
+    let (d0, tiny) = (CdDef::default(), scenes::micrometre());
     let (a, _) = deposition_passes(&bed(8.0, 30.0), &d0, 10);
     let (b, _) = deposition_passes(&bed(8.0, 30.0), &tiny, 10);
     for (p, q) in a.disks.iter().zip(&b.disks) {
@@ -464,8 +408,7 @@ fn micrometre_disks_with_scaled_time_step_match_the_centimetre_bed() {
 
 /// A 500-disk CA packing at θc = 90° (stable under CD) stepped by CD from a cold start.
 fn deep_cold(cd: &CdDef) {
-    let def = bed(32.0, 90.0);
-    let mut h = HeapCd::new(&def, cd, 500, 500);
+    let mut h = HeapCd::new(&scenes::deep(), cd, 500, 500);
     let mut rec = Record::default();
     let first = step(&mut h, &mut rec).unwrap();
     assert_eq!(first.converged, 1, "{first:?}");
@@ -488,14 +431,14 @@ fn deep_ca_packing_is_held_by_cd_from_a_cold_start() {
 fn api_edges_zero_width_capacity_zero_and_one_single_disk() {
     let cd = CdDef::default();
     for w in [0.0, 1.5] {
-        let def = floor_def(w, 30.0);
+        let def = floor(w, 30.0);
         assert_eq!(
             granbed::CdLayout::for_def(&def, &cd, 4, 16).err(),
             Some(Error::WidthTooSmall)
         );
     }
     // Capacity 0: a bed with no disk; a release is refused, a step does nothing.
-    let def = floor_def(4.0, 30.0);
+    let def = floor(4.0, 30.0);
     let mut h = HeapCd::new(&def, &cd, 0, 0);
     let hash = h.view().state_hash();
     assert_eq!(h.cd().release().err(), Some(Error::CapacityExceeded));

@@ -90,15 +90,10 @@ impl HeapCd {
     }
 }
 
-/// A small floor bed of width `w` (no base row) for hand-built scenes.
+/// A small floor bed of width `w` (no base row) for hand-built scenes: the stress cases'
+/// `granbed::scenes::floor`.
 pub fn floor_def(w: f64, theta_c_deg: f64) -> BedDef {
-    BedDef {
-        width: w,
-        theta_c_deg,
-        bottom: granbed::Bottom::Floor,
-        grid_rows: 16,
-        ..BedDef::default()
-    }
+    granbed::scenes::floor(w, theta_c_deg)
 }
 
 /// Speed of a body in m/s (|v| and |ω| r, whichever is larger).

@@ -5,7 +5,8 @@ use super::{PEN_FINAL, PEN_TRANSIENT, StressArgs, energy_bound};
 use crate::accuracy::f;
 use crate::accuracy::heapcd::Cd;
 use granbed::cd::CdDef;
-use granbed::{BedDef, Bottom, Error};
+use granbed::scenes::{self, Placed, bed, dt_scaled, floor};
+use granbed::{BedDef, Error};
 
 /// One case: a name, what it is, and how to run it.
 pub struct Case {
@@ -329,24 +330,6 @@ impl Checked {
     }
 }
 
-fn bed(width: f64, theta: f64) -> BedDef {
-    BedDef {
-        width,
-        theta_c_deg: theta,
-        ..BedDef::default()
-    }
-}
-
-fn floor(width: f64, theta: f64) -> BedDef {
-    BedDef {
-        width,
-        theta_c_deg: theta,
-        bottom: Bottom::Floor,
-        grid_rows: 16,
-        ..BedDef::default()
-    }
-}
-
 /// CD deposition of `n` disks on `def` with `cd`, checked; `note` is given the final bed.
 ///
 /// The contact capacity starts at 3 N + 64 (the kernel's "safe" monodisperse rule); a step
@@ -388,21 +371,12 @@ fn rho_note(c: &Cd) -> String {
     }
 }
 
-/// A CD definition with the time step scaled by `k` and the settle rule kept in physical time.
-fn dt_scaled(k: f64) -> CdDef {
-    let mut d = CdDef::default();
-    d.dt *= k;
-    d.settle.steps = ((d.settle.steps as f64) / k).ceil().max(1.0) as u32;
-    d.settle.max_steps = ((d.settle.max_steps as f64) / k).ceil().max(1.0) as u32;
-    d
-}
-
 /// A hand-built floor scene: disks (x, y, r, fixed) then `steps` checked steps; `extra`
 /// judges the final bed (a pass condition and a note).
 fn scene(
     def: &BedDef,
     cd: &CdDef,
-    disks: &[(f64, f64, f64, bool)],
+    disks: &[Placed],
     steps: u32,
     extra: impl Fn(&Cd) -> (bool, String),
 ) -> Outcome {
@@ -438,6 +412,37 @@ fn moved(c: &Cd) -> f64 {
         .iter()
         .map(|b| b.ux.hypot(b.uy))
         .fold(0.0, f64::max)
+}
+
+/// 20 disks stacked exactly vertically on the floor ([`scenes::vertical_stack`]): at θc > 0
+/// they must stay on the axis, at θc = 0 (neutral equilibrium) the drift is reported.
+fn vertical(theta: f64) -> Outcome {
+    let v = scenes::vertical_stack();
+    scene(&floor(4.0, theta), &CdDef::default(), &v, 300, move |c| {
+        let dx = c
+            .bed()
+            .disks()
+            .iter()
+            .map(|d| (d.x - 2.0).abs())
+            .fold(0.0, f64::max);
+        if theta > 0.0 {
+            (
+                dx < 1e-9,
+                format!("largest |x - 2| {dx:.1e} (< 1e-9 required)"),
+            )
+        } else {
+            (
+                true,
+                format!("largest |x - 2| {dx:.1e} (reported: neutral equilibrium)"),
+            )
+        }
+    })
+}
+
+/// Definition `k` of [`scenes::beyond_alert_rule`] on the deposition bed: must be refused.
+fn beyond_alert_rule(a: &StressArgs, k: usize) -> Outcome {
+    let (_, cd) = scenes::beyond_alert_rule()[k];
+    refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
 }
 
 fn refusal(def: &BedDef, cd: &CdDef, note: &str) -> Outcome {
@@ -479,7 +484,7 @@ pub fn all() -> Vec<Case> {
             name: "deep",
             what: "deep bed: CA packing at theta_c 90 (width 32) loaded by CD, 1 cold + 19 warm steps",
             run: |a| {
-                let def = bed(32.0, 90.0);
+                let def = scenes::deep();
                 let c = match Cd::new(&def, &CdDef::default(), a.deep_disks, a.deep_disks, None) {
                     Ok(c) => c,
                     Err(e) => return Outcome::refused(e, "definition refused"),
@@ -514,11 +519,7 @@ pub fn all() -> Vec<Case> {
             name: "poly3",
             what: "polydisperse, radii 1:3 (mass 1:9), theta_c 30",
             run: |a| {
-                let d = BedDef {
-                    radius: 0.5 / 3.0,
-                    radius_max: 0.5,
-                    ..bed(a.width, 30.0)
-                };
+                let d = scenes::polydisperse(a.width, 0.5 / 3.0);
                 deposition(&d, &CdDef::default(), a.disks, rho_note)
             },
         },
@@ -526,11 +527,7 @@ pub fn all() -> Vec<Case> {
             name: "poly10",
             what: "polydisperse, radii 1:10 (mass 1:100), theta_c 30",
             run: |a| {
-                let d = BedDef {
-                    radius: 0.05,
-                    radius_max: 0.5,
-                    ..bed(a.width, 30.0)
-                };
+                let d = scenes::polydisperse(a.width, 0.05);
                 deposition(&d, &CdDef::default(), a.disks, rho_note)
             },
         },
@@ -538,11 +535,7 @@ pub fn all() -> Vec<Case> {
             name: "poly30",
             what: "polydisperse, radii 1:30 (mass 1:900), theta_c 30",
             run: |a| {
-                let d = BedDef {
-                    radius: 0.5 / 30.0,
-                    radius_max: 0.5,
-                    ..bed(a.width, 30.0)
-                };
+                let d = scenes::polydisperse(a.width, 0.5 / 30.0);
                 deposition(&d, &CdDef::default(), a.disks, rho_note)
             },
         },
@@ -586,103 +579,76 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "vertical30",
             what: "20 disks stacked exactly vertically on the floor, theta_c 30",
-            run: |_| {
-                let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, 0.5, false)).collect();
-                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
-                    let dx = c
-                        .bed()
-                        .disks()
-                        .iter()
-                        .map(|d| (d.x - 2.0).abs())
-                        .fold(0.0, f64::max);
-                    (
-                        dx < 1e-9,
-                        format!("largest |x - 2| {dx:.1e} (< 1e-9 required)"),
-                    )
-                })
-            },
+            run: |_| vertical(30.0),
         },
         Case {
             name: "vertical0",
             what: "20 disks stacked exactly vertically on the floor, theta_c 0 (neutral)",
-            run: |_| {
-                let v: Vec<_> = (0..20).map(|k| (2.0, 0.5 + k as f64, 0.5, false)).collect();
-                scene(&floor(4.0, 0.0), &CdDef::default(), &v, 300, |c| {
-                    let dx = c
-                        .bed()
-                        .disks()
-                        .iter()
-                        .map(|d| (d.x - 2.0).abs())
-                        .fold(0.0, f64::max);
-                    (
-                        true,
-                        format!("largest |x - 2| {dx:.1e} (reported: neutral equilibrium)"),
-                    )
-                })
-            },
+            run: |_| vertical(0.0),
         },
         Case {
             name: "tangent2",
             what: "a disk placed exactly tangent to two touching disks, theta_c 30",
             run: |_| {
-                let h = 0.5 + 0.75f64.sqrt();
-                let v = [
-                    (1.5, 0.5, 0.5, false),
-                    (2.5, 0.5, 0.5, false),
-                    (2.0, h, 0.5, false),
-                ];
-                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
-                    let m = moved(c);
-                    (
-                        m < 1e-6,
-                        format!("largest displacement {m:.1e} d (< 1e-6 required)"),
-                    )
-                })
+                scene(
+                    &floor(4.0, 30.0),
+                    &CdDef::default(),
+                    &scenes::tangent2(),
+                    300,
+                    |c| {
+                        let m = moved(c);
+                        (
+                            m < 1e-6,
+                            format!("largest displacement {m:.1e} d (< 1e-6 required)"),
+                        )
+                    },
+                )
             },
         },
         Case {
             name: "pocket",
             what: "a disk dropped exactly above a symmetric pocket (supports 1.5 d apart), theta_c 30",
             run: |_| {
-                let v = [
-                    (1.25, 0.5, 0.5, true),
-                    (2.75, 0.5, 0.5, true),
-                    (2.0, 2.0, 0.5, false),
-                ];
-                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 600, |c| {
-                    let d = c.bed().disks()[2];
-                    let settled = c.state().quiet_steps() >= 10;
-                    (
-                        settled,
-                        format!(
-                            "rests {:.3} d beside the pocket axis, y {:.4}; settled {settled}",
-                            d.x - 2.0,
-                            d.y
-                        ),
-                    )
-                })
+                scene(
+                    &floor(4.0, 30.0),
+                    &CdDef::default(),
+                    &scenes::pocket(),
+                    600,
+                    |c| {
+                        let d = c.bed().disks()[2];
+                        let settled = c.state().quiet_steps() >= 10;
+                        (
+                            settled,
+                            format!(
+                                "rests {:.3} d beside the pocket axis, y {:.4}; settled {settled}",
+                                d.x - 2.0,
+                                d.y
+                            ),
+                        )
+                    },
+                )
             },
         },
         Case {
             name: "seam",
             what: "a disk resting on two disks that touch across the periodic seam",
             run: |_| {
-                let h = 0.5 + 0.75f64.sqrt();
-                let v = [
-                    (0.5, 0.5, 0.5, false),
-                    (3.5, 0.5, 0.5, false),
-                    (0.0, h, 0.5, false),
-                ];
-                scene(&floor(4.0, 30.0), &CdDef::default(), &v, 300, |c| {
-                    let m = moved(c);
-                    let n = c.state().contact_count();
-                    (
-                        m < 1e-6 && n == 5,
-                        format!(
-                            "largest displacement {m:.1e} d (< 1e-6), contacts {n} (5 required)"
-                        ),
-                    )
-                })
+                scene(
+                    &floor(4.0, 30.0),
+                    &CdDef::default(),
+                    &scenes::seam(),
+                    300,
+                    |c| {
+                        let m = moved(c);
+                        let n = c.state().contact_count();
+                        (
+                            m < 1e-6 && n == 5,
+                            format!(
+                                "largest displacement {m:.1e} d (< 1e-6), contacts {n} (5 required)"
+                            ),
+                        )
+                    },
+                )
             },
         },
         Case {
@@ -698,13 +664,7 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "dt_x10",
             what: "dt x 10 (30 ms): alert distance 11.7 d > 2 largest diameters",
-            run: |a| {
-                refusal(
-                    &bed(a.width, 30.0),
-                    &dt_scaled(10.0),
-                    "alert distance too large",
-                )
-            },
+            run: |a| beyond_alert_rule(a, 0),
         },
         Case {
             name: "vmax_x0.01",
@@ -731,13 +691,7 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "vmax_x100",
             what: "v_max x 100 (30 m/s): alert distance 18 d",
-            run: |a| {
-                let cd = CdDef {
-                    v_max: 30.0,
-                    ..CdDef::default()
-                };
-                refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
-            },
+            run: |a| beyond_alert_rule(a, 1),
         },
         Case {
             name: "mur_tiny",
@@ -785,13 +739,7 @@ pub fn all() -> Vec<Case> {
             name: "tiny_d",
             what: "disks of d = 1e-6 m with dt, v_max scaled (dt 3e-5 s, v_max 3 mm/s: same alpha, same g dt^2/d)",
             run: |a| {
-                let d0 = CdDef::default();
-                let cd = CdDef {
-                    diameter_m: 1e-6,
-                    dt: d0.dt * 1e-2,
-                    v_max: d0.v_max * 1e-2,
-                    ..d0
-                };
+                let (d0, cd) = (CdDef::default(), scenes::micrometre());
                 let def = bed(a.width, 30.0);
                 let o = deposition(&def, &cd, a.disks, rho_note);
                 let r = deposition(&def, &d0, a.disks, rho_note);
@@ -804,13 +752,7 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "tiny_d_unscaled",
             what: "disks of d = 1e-6 m with the default dt: alert distance 4.5e5 d",
-            run: |a| {
-                let cd = CdDef {
-                    diameter_m: 1e-6,
-                    ..CdDef::default()
-                };
-                refusal(&bed(a.width, 30.0), &cd, "alert distance too large")
-            },
+            run: |a| beyond_alert_rule(a, 2),
         },
         Case {
             name: "edges",
@@ -833,7 +775,8 @@ fn far(a: &StressArgs, y0: f64) -> Outcome {
     {
         let mut m = c.cd();
         for k in 0..row {
-            if let Err(e) = m.add_disk(k as f64 + 0.5, y0, 0.5, true) {
+            let (x, y, r, fixed) = scenes::row_disk(k, y0);
+            if let Err(e) = m.add_disk(x, y, r, fixed) {
                 return Outcome::refused(e, "row refused");
             }
         }
