@@ -16,7 +16,7 @@
 //! - `GRANBED_BENCH_REPS` (default 3).
 use granbed::cd::local::{Block, Law, Prepared, solve_prepared};
 use granbed::cd::{Body, CdContact, Slot};
-use granbed::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, SolverDef};
+use granbed::{BedDef, CdDef, SolverDef};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -31,77 +31,10 @@ impl Rng {
     }
 }
 
-/// A CD bed on the heap.
-#[derive(Clone)]
-struct Heap {
-    st: BedState,
-    disks: Vec<Disk>,
-    next: Vec<u32>,
-    grid: Vec<u32>,
-    cst: CdState,
-    bodies: Vec<Body>,
-    contacts: Vec<CdContact>,
-    slots: Vec<Slot>,
-}
-
-impl Heap {
-    fn new(def: &BedDef, cd: &CdDef, extra: usize, ca: usize) -> Heap {
-        let cap = def.base_count() + extra;
-        let layout = CdLayout::for_def(def, cd, cap, 3 * cap + 64).unwrap();
-        let mut st = BedState::new(def, &layout.bed).unwrap();
-        let mut disks = vec![Disk::ZERO; cap];
-        let mut next = vec![0u32; cap];
-        let mut grid = vec![0u32; layout.bed.grid_words];
-        BedMut::init(&mut st, &mut disks, &mut next, &mut grid, def, &layout.bed)
-            .unwrap()
-            .deposit(ca)
-            .unwrap();
-        let mut cst = CdState::new(def, cd, &layout).unwrap();
-        let mut bodies = vec![Body::ZERO; cap];
-        let mut contacts = vec![CdContact::ZERO; layout.contacts];
-        let mut slots = vec![Slot::ZERO; layout.contacts];
-        {
-            let bed = BedMut::attach(&mut st, &mut disks, &mut next, &mut grid).unwrap();
-            CdMut::init(
-                bed,
-                &mut cst,
-                &mut bodies,
-                &mut contacts,
-                &mut slots,
-                cd,
-                &layout,
-            )
-            .unwrap();
-        }
-        Heap {
-            st,
-            disks,
-            next,
-            grid,
-            cst,
-            bodies,
-            contacts,
-            slots,
-        }
-    }
-    fn cd(&mut self) -> CdMut<'_> {
-        let bed = BedMut::attach(
-            &mut self.st,
-            &mut self.disks,
-            &mut self.next,
-            &mut self.grid,
-        )
-        .unwrap();
-        CdMut::attach(
-            bed,
-            &mut self.cst,
-            &mut self.bodies,
-            &mut self.contacts,
-            &mut self.slots,
-        )
-        .unwrap()
-    }
-}
+/// A CD bed on the heap: the tests' `HeapCd`.
+#[path = "../tests/cd_common/mod.rs"]
+mod cd_common;
+use cd_common::HeapCd as Heap;
 
 fn env_list(name: &str, default: &str) -> Vec<f64> {
     std::env::var(name)
