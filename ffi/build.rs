@@ -20,6 +20,7 @@ const SOURCES: &[&str] = &[
     "src/metrics.rs",
     "src/snapshot.rs",
     "src/cd.rs",
+    "src/cd_snapshot.rs",
 ];
 
 fn main() {

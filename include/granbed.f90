@@ -287,7 +287,8 @@ module granbed
         gb_bed_snapshot_restore, gb_cd_def_default, gb_cd_align, gb_cd_size, gb_cd_init, &
         gb_cd_deinit, gb_cd_as_bed, gb_cd_set_def, gb_cd_step, gb_cd_deposit, gb_cd_relax, &
         gb_cd_counters, gb_cd_last_step, gb_cd_info, gb_cd_state_hash, gb_cd_force_bearing, &
-        gb_cd_bodies, gb_cd_forces, gb_cd_net_forces, gb_string
+        gb_cd_bodies, gb_cd_forces, gb_cd_net_forces, gb_cd_snapshot_size, &
+        gb_cd_snapshot_save, gb_cd_snapshot_restore_size, gb_cd_snapshot_restore, gb_string
 
     interface
         !> Static text of a status number.
@@ -665,6 +666,53 @@ module granbed
             integer(c_size_t), intent(out) :: out_count
             integer(c_int32_t) :: status
         end function gb_cd_net_forces
+
+        !> Bytes gb_cd_snapshot_save writes for this CD bed.
+        function gb_cd_snapshot_size(bed, out_bytes) bind(C, name="gb_cd_snapshot_size") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            integer(c_size_t), intent(out) :: out_bytes
+            integer(c_int32_t) :: status
+        end function gb_cd_snapshot_size
+
+        !> Writes a snapshot of the CD bed into buf (c_loc of a byte buffer of len bytes).
+        function gb_cd_snapshot_save(bed, buf, len, out_written) &
+                bind(C, name="gb_cd_snapshot_save") result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            type(c_ptr), value :: buf
+            integer(c_size_t), value :: len
+            integer(c_size_t), intent(out) :: out_written
+            integer(c_int32_t) :: status
+        end function gb_cd_snapshot_save
+
+        !> Bytes of memory a restore of the CD snapshot needs (capacities 0: the saved ones).
+        function gb_cd_snapshot_restore_size(snapshot, snapshot_len, disk_capacity, &
+                contact_capacity, out_bytes) bind(C, name="gb_cd_snapshot_restore_size") &
+                result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: snapshot
+            integer(c_size_t), value :: snapshot_len
+            integer(c_size_t), value :: disk_capacity
+            integer(c_size_t), value :: contact_capacity
+            integer(c_size_t), intent(out) :: out_bytes
+            integer(c_int32_t) :: status
+        end function gb_cd_snapshot_restore_size
+
+        !> Restores a CD snapshot as a CD bed in mem (as gb_cd_init); mem is untouched on failure.
+        function gb_cd_snapshot_restore(mem, len, snapshot, snapshot_len, disk_capacity, &
+                contact_capacity, out) bind(C, name="gb_cd_snapshot_restore") result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: mem
+            integer(c_size_t), value :: len
+            type(c_ptr), value :: snapshot
+            integer(c_size_t), value :: snapshot_len
+            integer(c_size_t), value :: disk_capacity
+            integer(c_size_t), value :: contact_capacity
+            type(c_ptr), intent(out) :: out
+            integer(c_int32_t) :: status
+        end function gb_cd_snapshot_restore
     end interface
 
     interface

@@ -1273,7 +1273,8 @@ GbStatus gb_bed_snapshot_restore_size(const void *snapshot,
  * As `gb_bed_init`: `mem` aligned to `gb_bed_align()` (`GB_STATUS_MISALIGNED`), `len` at least
  * `gb_bed_snapshot_restore_size()` (`GB_STATUS_BUFFER_TOO_SMALL`); the library keeps no pointer
  * to `mem` or to the snapshot. A truncated, corrupted, wrong-version or wrong-kind snapshot
- * gives `GB_STATUS_BAD_SNAPSHOT`; a capacity below the saved disk count
+ * gives `GB_STATUS_BAD_SNAPSHOT` (a whole, valid CD snapshot `GB_STATUS_WRONG_KIND`: restore
+ * it with `gb_cd_snapshot_restore`); a capacity below the saved disk count
  * `GB_STATUS_CAPACITY_EXCEEDED`; a snapshot or `out` inside `[mem, mem + size)`
  * `GB_STATUS_INVALID_ARGUMENT`.
  *
@@ -1535,6 +1536,92 @@ GbStatus gb_cd_net_forces(const struct GbCdBed *bed,
                           struct GbNetForce *out,
                           size_t cap,
                           size_t *out_count);
+
+/**
+ * Exact number of bytes `gb_cd_snapshot_save()` writes for this CD bed.
+ *
+ * A critical-angle bed gives `GB_STATUS_WRONG_KIND` (use `gb_bed_snapshot_size`).
+ *
+ * # Safety
+ * `bed` as in `gb_cd_state_hash` (a reader); `out_bytes` must be NULL or point to a writable
+ * `size_t` outside the bed. `*out_bytes` is written only on success.
+ */
+GB_MUST_USE GbStatus gb_cd_snapshot_size(const struct GbCdBed *bed, size_t *out_bytes);
+
+/**
+ * Writes a snapshot of the CD bed into `[buf, buf + len)` and sets `*out_written` to its
+ * length (`gb_cd_snapshot_size()`); bytes after it are left alone. The bed is not changed.
+ *
+ * `len` below the snapshot size gives `GB_STATUS_BUFFER_TOO_SMALL` and writes nothing; `buf`
+ * may be NULL only with `len == 0` (which is then too small). A buffer overlapping the bed is
+ * refused (`GB_STATUS_INVALID_ARGUMENT`). `buf` needs no alignment. Take snapshots between
+ * calls: a `gb_cd_deposit(bed, n)` is one call (drive a deposition with smaller `n` to cut it
+ * more finely).
+ *
+ * # Safety
+ * `bed` as in `gb_cd_state_hash`; `buf` must be NULL (with `len == 0`) or point to `len`
+ * writable bytes; `out_written` must be NULL or point to a writable `size_t` outside the bed.
+ */
+GB_MUST_USE
+GbStatus gb_cd_snapshot_save(const struct GbCdBed *bed,
+                             void *buf,
+                             size_t len,
+                             size_t *out_written);
+
+/**
+ * Exact number of bytes of memory `gb_cd_snapshot_restore()` needs to restore
+ * `[snapshot, snapshot + snapshot_len)` with room for `disk_capacity` disks (base included)
+ * and `contact_capacity` contacts (0 = the capacity the bed was saved with, for each); a
+ * multiple of `gb_cd_align()`, equal to `gb_cd_size()` of the saved definitions and these
+ * capacities.
+ *
+ * Fails as `gb_cd_snapshot_restore()` does on the snapshot and the capacities
+ * (`GB_STATUS_BAD_SNAPSHOT`, `GB_STATUS_WRONG_KIND`, `GB_STATUS_CAPACITY_EXCEEDED`,
+ * `GB_STATUS_INVALID_ARGUMENT`).
+ *
+ * # Safety
+ * `snapshot` must be NULL or point to `snapshot_len` readable bytes; `out_bytes` must be NULL
+ * or point to a writable `size_t`. `*out_bytes` is written only on success.
+ */
+GB_MUST_USE
+GbStatus gb_cd_snapshot_restore_size(const void *snapshot,
+                                     size_t snapshot_len,
+                                     size_t disk_capacity,
+                                     size_t contact_capacity,
+                                     size_t *out_bytes);
+
+/**
+ * Restores the CD snapshot `[snapshot, snapshot + snapshot_len)` as a CD bed with room for
+ * `disk_capacity` disks and `contact_capacity` contacts (0 = the saved capacity, for each) in
+ * the caller's memory `[mem, mem + len)`, and returns it in `*out` (`*out == mem`). The
+ * restored bed continues bit for bit as the saved one would have: same `gb_cd_state_hash`,
+ * same later steps, depositions and relaxations (the warm start and the quiet-step count
+ * are part of the snapshot).
+ *
+ * As `gb_cd_init`: `mem` aligned to `gb_cd_align()` (`GB_STATUS_MISALIGNED`), `len` at least
+ * `gb_cd_snapshot_restore_size()` (`GB_STATUS_BUFFER_TOO_SMALL`); the library keeps no pointer
+ * to `mem` or to the snapshot. A truncated, corrupted, wrong-version or wrong-layout snapshot
+ * gives `GB_STATUS_BAD_SNAPSHOT`; a valid critical-angle snapshot `GB_STATUS_WRONG_KIND`; a
+ * capacity below the saved disk or contact count `GB_STATUS_CAPACITY_EXCEEDED`; a capacity
+ * `gb_cd_size` refuses `GB_STATUS_INVALID_ARGUMENT`; a snapshot or `out` inside
+ * `[mem, mem + size)` `GB_STATUS_INVALID_ARGUMENT`.
+ *
+ * On failure nothing is written: neither `*out` nor any byte of `mem`, so a bed already in
+ * `mem` stays intact. Everything is checked before the first write.
+ *
+ * # Safety
+ * Caller owns `mem`, as for `gb_cd_init`; `snapshot` must be NULL or point to `snapshot_len`
+ * readable bytes that nothing changes during the call; `out` must be NULL or point to a
+ * writable `GbCdBed*` outside `mem`.
+ */
+GB_MUST_USE
+GbStatus gb_cd_snapshot_restore(void *mem,
+                                size_t len,
+                                const void *snapshot,
+                                size_t snapshot_len,
+                                size_t disk_capacity,
+                                size_t contact_capacity,
+                                struct GbCdBed **out);
 
 #ifdef __cplusplus
 }  // extern "C"

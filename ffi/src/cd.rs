@@ -334,6 +334,9 @@ macro_rules! gated {
 
 #[cfg(feature = "cd")]
 pub(crate) use imp::cd_header_ok;
+// `cd_snapshot.rs` reads and places CD blocks too.
+#[cfg(all(feature = "cd", feature = "snapshot"))]
+pub(crate) use imp::{CdBlock, CdHeader, cd_plan, view};
 
 #[cfg(feature = "cd")]
 mod imp {
@@ -455,7 +458,7 @@ mod imp {
     ///
     /// # Safety
     /// As [`header`]; the bed must not be changed while the view lives.
-    unsafe fn view<'a>(bed: *const GbCdBed) -> Result<(CdRef<'a>, Span), GbStatus> {
+    pub(crate) unsafe fn view<'a>(bed: *const GbCdBed) -> Result<(CdRef<'a>, Span), GbStatus> {
         // Safety: forwarded contract.
         let (h, c) = unsafe { cd_header(bed) }?;
         let base = bed.cast::<u8>();

@@ -33,6 +33,7 @@
 
 pub mod bed;
 pub mod cd;
+pub mod cd_snapshot;
 pub mod def;
 #[cfg(feature = "fuzzing")]
 pub mod fuzzing;

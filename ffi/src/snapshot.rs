@@ -13,9 +13,10 @@
 //!
 //! A restore reads and checks the whole snapshot (magic, version, kind, layout hash, length,
 //! checksum, definition, counts, every disk) before it writes a byte of `mem`: a truncated,
-//! corrupted, wrong-version or wrong-kind snapshot gives `GB_STATUS_BAD_SNAPSHOT`, a capacity
-//! below the saved disk count `GB_STATUS_CAPACITY_EXCEEDED`, and in both cases `mem` (and a
-//! bed living there) is left untouched.
+//! corrupted or wrong-version snapshot gives `GB_STATUS_BAD_SNAPSHOT`, a whole, valid snapshot
+//! of a CD bed `GB_STATUS_WRONG_KIND`, a capacity below the saved disk count
+//! `GB_STATUS_CAPACITY_EXCEEDED`, and in every case `mem` (and a bed living there) is left
+//! untouched.
 //!
 //! What the checksum protects against is accidental damage. Like the bed memory itself, a
 //! snapshot is trusted: bytes forged with a correct checksum but inconsistent content
@@ -23,9 +24,9 @@
 //! handles safely (statuses, no undefined behaviour; the fuzz targets check this), but whose
 //! geometry is whatever was forged. `docs/reliability.md` says more.
 //!
-//! Room for contact dynamics: a snapshot carries a `kind`; a contact-dynamics bed will be
-//! another kind with its own payload, restored into a block of its own kind by the same two
-//! functions (the header says which).
+//! Contact-dynamics beds have their own, typed functions (`gb_cd_snapshot_*`,
+//! `cd_snapshot.rs`): these refuse a CD bed, and a whole, valid CD snapshot, with
+//! `GB_STATUS_WRONG_KIND`.
 
 use crate::bed::{BED_ALIGN, BED_MAGIC, Block, GbBed, Header, KIND_CA, Span, plan, view_ca};
 use crate::ptr;
@@ -55,7 +56,14 @@ mod k {
     }
     #[cfg(feature = "snapshot")]
     pub(super) fn info(bytes: &[u8]) -> Result<Info, GbStatus> {
-        let i = kernel::snapshot::info(bytes)?;
+        // A whole, valid snapshot of a CD bed is of the wrong kind here, not damaged.
+        let i = kernel::snapshot::info(bytes).map_err(|e| {
+            #[cfg(feature = "cd")]
+            if crate::cd_snapshot::is_cd_snapshot(bytes) {
+                return GbStatus::WrongKind;
+            }
+            GbStatus::from(e)
+        })?;
         if i.kind != kernel::snapshot::KIND_CA {
             return Err(GbStatus::BadSnapshot);
         }
@@ -107,7 +115,10 @@ mod k {
 ///
 /// # Safety
 /// When non-NULL, `p` must point to `len` readable bytes that stay unchanged for `'a`.
-unsafe fn snapshot_bytes<'a>(p: *const c_void, len: usize) -> Result<&'a [u8], GbStatus> {
+pub(crate) unsafe fn snapshot_bytes<'a>(
+    p: *const c_void,
+    len: usize,
+) -> Result<&'a [u8], GbStatus> {
     if p.is_null() {
         return Err(GbStatus::NullArgument);
     }
@@ -244,7 +255,8 @@ pub unsafe extern "C" fn gb_bed_snapshot_restore_size(
 /// As `gb_bed_init`: `mem` aligned to `gb_bed_align()` (`GB_STATUS_MISALIGNED`), `len` at least
 /// `gb_bed_snapshot_restore_size()` (`GB_STATUS_BUFFER_TOO_SMALL`); the library keeps no pointer
 /// to `mem` or to the snapshot. A truncated, corrupted, wrong-version or wrong-kind snapshot
-/// gives `GB_STATUS_BAD_SNAPSHOT`; a capacity below the saved disk count
+/// gives `GB_STATUS_BAD_SNAPSHOT` (a whole, valid CD snapshot `GB_STATUS_WRONG_KIND`: restore
+/// it with `gb_cd_snapshot_restore`); a capacity below the saved disk count
 /// `GB_STATUS_CAPACITY_EXCEEDED`; a snapshot or `out` inside `[mem, mem + size)`
 /// `GB_STATUS_INVALID_ARGUMENT`.
 ///
