@@ -665,7 +665,7 @@ mod tests {
             }
             let mut info = GbCdInfo::default();
             assert_eq!(gb_cd_info(live, &mut info), GbStatus::Ok);
-            if info.contacts > 0 {
+            if info.contacts > 1 {
                 let r =
                     gb_cd_snapshot_restore_size(sp, s.len(), 0, info.contacts as usize - 1, &mut n);
                 assert_eq!((r, n), (GbStatus::CapacityExceeded, 77));

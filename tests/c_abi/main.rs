@@ -23,6 +23,10 @@
 //!   computed here, and the Rust example `cd` built in debug and in release prints it too;
 //!   `cd_bad_input.c` gets the documented status for every bad CD input with the CD state hash
 //!   unchanged; `cd_relax.c` relaxes a CA bed to the Rust API's displacements, bit for bit;
+//!   `cd_snapshot.c` saves and restores a CD bed after every chunk of a deposition and every
+//!   step and ends on the uninterrupted run's hash (the Rust API's), and refuses every damaged,
+//!   truncated, forged, wrong-capacity and wrong-kind snapshot with the target unchanged
+//!   (`cd_snapshot.rs`);
 //! - (ignored, run by `.ci/reliability.sh`) every C program, plain `-O2 -g`, and the Fortran
 //!   driver under valgrind's memcheck with zero reports;
 //! - the documented link line is the one used here and in `examples/Makefile`, and
@@ -39,6 +43,8 @@ use std::process::Command;
 use std::sync::{OnceLock, RwLock, RwLockReadGuard};
 
 use granbed_tests::CdScene;
+
+mod cd_snapshot;
 
 /// Flags every C program here is compiled with.
 const C_FLAGS: &[&str] = &["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror"];
@@ -1203,6 +1209,7 @@ fn valgrind_reports_nothing() {
         ("cd_c", "examples/c/cd.c"),
         ("cd_bad_input", "tests/c_abi/cd_bad_input.c"),
         ("cd_relax", "tests/c_abi/cd_relax.c"),
+        ("cd_snapshot", "tests/c_abi/cd_snapshot.c"),
     ];
     for (name, src) in progs {
         build(&cc(), C_FLAGS, &plain, &root().join(src), &o.join(name));
@@ -1264,6 +1271,12 @@ fn valgrind_reports_nothing() {
         granbed_tests::cd_relax_report(&g, g.disks),
         "cd_relax.c under valgrind"
     );
+    // A small scene: every byte flip compares the whole target block.
+    let s = cd_snapshot::VALGRIND_SCENE;
+    let a = s.args();
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let text = run_valgrind(&o.join("cd_snapshot"), &a);
+    cd_snapshot::check_output(&s, &text);
 }
 
 /// `soak.c` (run by hand at 100 000 disks, docs/reliability.md) on a small scene, so that it
@@ -1440,7 +1453,9 @@ fn cd_bad_input_under_sanitizers() {
     }
     // Every gb_cd_* function of the header is called with bad input at least once.
     for p in header_protos(&header()) {
+        // The CD snapshot functions' bad input is `cd_snapshot.c`'s (`cd_snapshot.rs`).
         if p.name.starts_with("gb_cd_")
+            && !p.name.starts_with("gb_cd_snapshot_")
             && !matches!(p.name.as_str(), "gb_cd_def_default" | "gb_cd_align")
         {
             assert!(
