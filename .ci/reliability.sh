@@ -6,7 +6,7 @@
 # replayed on stable. Run from anywhere: `bash .ci/reliability.sh`. Exits non-zero on the first
 # failure. Each step prints its wall time.
 #
-# GB_FUZZ_SECONDS (default 15) is the time per fuzz target (four targets: about a minute in all).
+# GB_FUZZ_SECONDS (default 12) is the time per fuzz target (five targets: about a minute in all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never RUST_BACKTRACE=0
@@ -53,13 +53,13 @@ RUSTFLAGS="$FUZZ_FLAGS" cargo +nightly build -q --manifest-path fuzz/Cargo.toml 
   --release --config 'profile.release.debug="line-tables-only"' --bins
 BIN="fuzz/target/$TRIPLE/release"
 
-step "fuzz targets: ${GB_FUZZ_SECONDS:-15} s each from the committed corpus"
+step "fuzz targets: ${GB_FUZZ_SECONDS:-12} s each from the committed corpus"
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
-for t in defs sequence snapshot cd; do
+for t in defs sequence snapshot cd cd_abi; do
   mkdir -p "$WORK/corpus/$t" "$WORK/artifacts/$t"
   cp fuzz/corpus/$t/* "$WORK/corpus/$t/"
-  if ! ASAN_OPTIONS=detect_odr_violation=0 "$BIN/$t" -max_total_time="${GB_FUZZ_SECONDS:-15}" -timeout=20 -rss_limit_mb=2048 \
+  if ! ASAN_OPTIONS=detect_odr_violation=0 "$BIN/$t" -max_total_time="${GB_FUZZ_SECONDS:-12}" -timeout=20 -rss_limit_mb=2048 \
       -artifact_prefix="$WORK/artifacts/$t/" -print_final_stats=1 "$WORK/corpus/$t" \
       > "$WORK/$t.log" 2>&1; then
     tail -n 60 "$WORK/$t.log"

@@ -16,8 +16,8 @@
 //! A crash (panic, abort, sanitizer report) or a timeout is a finding. `tests/replay.rs` runs the
 //! same functions over `corpus/` and `regressions/` on stable, without libFuzzer.
 //!
-//! Contact dynamics has no C ABI yet: the [`cd`] target drives the kernel's CD API directly
-//! (`cd.rs`).
+//! Contact dynamics: the [`cd`] target drives the kernel's CD API directly (`cd.rs`), the
+//! [`cd_abi`] target the CD C ABI, CD snapshots included (`cd_abi.rs`).
 
 // The helpers take `GbBed*` values the harness itself got from `gb_bed_init` or a restore, over
 // memory it owns (`Mem`), exactly as a C caller would; marking each `unsafe` would only move the
@@ -25,6 +25,7 @@
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 pub mod cd;
+pub mod cd_abi;
 
 use core::ffi::c_void;
 use core::ptr::{null, null_mut};

@@ -65,6 +65,11 @@ fn replay_cd() {
     replay("cd", granbed_fuzz::cd::cd);
 }
 
+#[test]
+fn replay_cd_abi() {
+    replay("cd_abi", granbed_fuzz::cd_abi::cd_abi);
+}
+
 /// The empty input and a few fixed ones run every target's setup path.
 #[test]
 fn trivial_inputs() {
@@ -73,6 +78,7 @@ fn trivial_inputs() {
         granbed_fuzz::sequence(b);
         granbed_fuzz::snapshot(b);
         granbed_fuzz::cd::cd(b);
+        granbed_fuzz::cd_abi::cd_abi(b);
     }
 }
 
@@ -225,6 +231,7 @@ fn one_input_from_env() {
         "sequence" => granbed_fuzz::sequence(&b),
         "snapshot" => granbed_fuzz::snapshot(&b),
         "cd" => granbed_fuzz::cd::cd(&b),
+        "cd_abi" => granbed_fuzz::cd_abi::cd_abi(&b),
         _ => panic!("unknown target {t}"),
     }
 }
@@ -576,4 +583,83 @@ fn f12_coarse_step_overlap_is_open() {
     let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("known/cd/f12-large-step-overlap");
     granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
+}
+
+/// Fuzz finding F13 (`cd_abi` target, second run, 1 865 executions), **open**: a valid
+/// definition with `max_sweeps = 1` (`SolverDef::validate` takes any count from 1) relaxing a
+/// 24-disk CA packing (walls, floor, radii 0.35-0.6, theta_c 25, seed 59) leaves overlaps beyond
+/// `validate::CD_OVERLAP_TOL` after 59 steps (`Invariant(Overlap)`, `GB_STATUS_INVARIANT`
+/// through the C ABI). Two sweeps reach 0.15 d, ten 0.010 d, the default 3000 0.0067 d. Needs a lower bound on
+/// `max_sweeps` in `SolverDef::validate` or a solver that resolves deep contacts in one sweep
+/// (kernel/src/cd/def.rs, step.rs; not this helper's files). The `cd_abi` target steps with at
+/// least `MIN_SWEEPS` = 10 until then. Input: `fuzz/known/cd_abi/` (not replayed).
+#[test]
+#[ignore = "open finding F13: one sweep per step leaves overlaps beyond the tolerance"]
+fn f13_single_sweep_overlap_is_open() {
+    assert_eq!(f13_relax(1), Ok(()), "max_sweeps = 1");
+}
+
+/// The F13 scene relaxed with `max_sweeps` sweeps per step: `Ok` or the error, and the largest
+/// overlap of the run (diameters).
+fn f13_relax(max_sweeps: u32) -> Result<(), kernel::Error> {
+    use kernel::cd::{Body, CdContact, Slot};
+    use kernel::{
+        BedDef, BedMut, BedState, Bottom, CdDef, CdLayout, CdMut, CdState, Disk, Lateral,
+    };
+    let def = BedDef {
+        width: 8.0,
+        radius: 0.35,
+        radius_max: 0.6,
+        theta_c_deg: 25.0,
+        seed: 59,
+        lateral: Lateral::Walls,
+        bottom: Bottom::Floor,
+        ..BedDef::default()
+    };
+    let mut cd = CdDef::default();
+    cd.solver.max_sweeps = max_sweeps;
+    cd.solver.krylov = 100;
+    cd.solver.cold_max_sweeps = 2000;
+    cd.settle.max_steps = 200;
+    cd.settle.relax_max_steps = 200;
+    let cap = 24;
+    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64)?;
+    let mut st = BedState::new(&def, &layout.bed)?;
+    let mut disks = vec![Disk::ZERO; cap];
+    let mut next = vec![0u32; cap];
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let mut b = BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed)?;
+    b.deposit(cap)?;
+    let mut cst = CdState::new(&def, &cd, &layout)?;
+    let mut bodies = vec![Body::ZERO; cap];
+    let mut contacts = vec![CdContact::ZERO; layout.contacts];
+    let mut slots = vec![Slot::ZERO; layout.contacts];
+    let mut c = CdMut::init(
+        b,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )?;
+    let s = c.relax(&mut [])?;
+    eprintln!(
+        "max_sweeps {max_sweeps}: penetration_max {}",
+        s.run.penetration_max
+    );
+    assert!(
+        s.run.penetration_max < kernel::validate::CD_OVERLAP_TOL,
+        "max_sweeps {max_sweeps}: {}",
+        s.run.penetration_max
+    );
+    Ok(())
+}
+
+/// The F13 bound: from `MIN_SWEEPS` sweeps up the F13 scene relaxes within the tolerance.
+#[test]
+fn f13_bound_min_sweeps_relaxes_within_tolerance() {
+    for n in [granbed_fuzz::cd_abi::MIN_SWEEPS, 30, 3000] {
+        assert_eq!(f13_relax(n), Ok(()), "max_sweeps = {n}");
+    }
 }
