@@ -406,12 +406,15 @@ mod tests {
     use std::vec;
     use std::vec::Vec;
 
-    /// Disks of the first CD deposition call, of the second, steps after.
-    const FIRST: usize = if cfg!(miri) { 1 } else { 3 };
-    const SECOND: usize = if cfg!(miri) { 1 } else { 3 };
+    /// CA disks placed by `gb_cd_init`, disks of the first CD deposition call, of the second,
+    /// steps after. Under Miri no CD deposition (it is the solver's loops that are slow to
+    /// interpret, not the pointer code Miri checks): two CA disks and single steps.
+    const CA: usize = if cfg!(miri) { 2 } else { 0 };
+    const FIRST: usize = if cfg!(miri) { 0 } else { 3 };
+    const SECOND: usize = if cfg!(miri) { 0 } else { 3 };
     const STEPS: usize = if cfg!(miri) { 1 } else { 4 };
     /// Every `SKIP`-th byte is flipped and every `SKIP`-th length cut (all of them natively).
-    const SKIP: usize = if cfg!(miri) { 97 } else { 1 };
+    const SKIP: usize = if cfg!(miri) { 131 } else { 1 };
     const PATTERN: u64 = 0x5A5A_5A5A_5A5A_5A5A;
 
     fn defs() -> (GbBedDef, GbCdDef) {
@@ -451,11 +454,12 @@ mod tests {
             unsafe { gb_bed_def_base_count(&d, &mut base) },
             GbStatus::Ok
         );
-        let cap = base + FIRST + SECOND + 1;
+        let cap = base + CA + FIRST + SECOND + 1;
         (cap, 3 * cap + 64)
     }
 
-    /// A CD bed of the scene after `FIRST` CD disks.
+    /// A CD bed of the scene: `CA` CA disks, `FIRST` CD disks, one step (so that the contact
+    /// list holds impulses).
     fn bed() -> (Mem, *mut GbCdBed) {
         let (d, c) = defs();
         let (cap, ccap) = caps();
@@ -471,10 +475,11 @@ mod tests {
         // Safety: `m` holds `n` writable, aligned bytes; live locals.
         unsafe {
             assert_eq!(
-                gb_cd_init(m.ptr(), n, &d, &c, cap, ccap, 0, &mut b),
+                gb_cd_init(m.ptr(), n, &d, &c, cap, ccap, CA, &mut b),
                 GbStatus::Ok
             );
             assert_eq!(gb_cd_deposit(b, FIRST, &mut run), GbStatus::Ok);
+            assert_eq!(gb_cd_step(b, &mut GbStepStats::default()), GbStatus::Ok);
         }
         (m, b)
     }
@@ -652,7 +657,7 @@ mod tests {
             let mut base = 0;
             assert_eq!(gb_bed_def_base_count(&defs().0, &mut base), GbStatus::Ok);
             for (dc, cc, want) in [
-                (base + FIRST - 1, 0, GbStatus::CapacityExceeded),
+                (base + CA + FIRST - 1, 0, GbStatus::CapacityExceeded),
                 (1, 0, GbStatus::CapacityExceeded),
                 (0, 1usize << 40, GbStatus::InvalidArgument),
                 (usize::MAX, 0, GbStatus::InvalidArgument),
