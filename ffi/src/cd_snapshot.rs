@@ -450,10 +450,8 @@ mod tests {
         let (d, _) = defs();
         let mut base = 0;
         // Safety: live locals.
-        assert_eq!(
-            unsafe { gb_bed_def_base_count(&d, &mut base) },
-            GbStatus::Ok
-        );
+        let s = unsafe { gb_bed_def_base_count(&d, &mut base) };
+        assert_eq!(s, GbStatus::Ok);
         let cap = base + CA + FIRST + SECOND + 1;
         (cap, 3 * cap + 64)
     }
@@ -465,10 +463,8 @@ mod tests {
         let (cap, ccap) = caps();
         let mut n = 0;
         // Safety: live locals.
-        assert_eq!(
-            unsafe { gb_cd_size(&d, &c, cap, ccap, &mut n) },
-            GbStatus::Ok
-        );
+        let s = unsafe { gb_cd_size(&d, &c, cap, ccap, &mut n) };
+        assert_eq!(s, GbStatus::Ok);
         let mut m = Mem::new(n);
         let mut b = null_mut();
         let mut run = GbRunSummary::default();
@@ -607,7 +603,6 @@ mod tests {
         let (mut lm, live) = bed();
         let h = hash(live);
         let s = save(live);
-        let (cap, ccap) = caps();
         // Safety: every pointer is NULL, a live local or slice, or the live bed's memory
         // (which the functions must refuse to write).
         unsafe {
@@ -675,7 +670,6 @@ mod tests {
                     gb_cd_snapshot_restore_size(sp, s.len(), 0, info.contacts as usize - 1, &mut n);
                 assert_eq!((r, n), (GbStatus::CapacityExceeded, 77));
             }
-            let _ = (cap, ccap);
             // NULLs, misalignment, outputs and snapshots inside the bed.
             let mut out = null_mut();
             let lp = lm.ptr();
@@ -816,10 +810,9 @@ mod tests {
             );
             assert!(fresh.untouched() && out.is_null() && outb.is_null() && k == 77);
             // A released CD bed.
-            let (mut m2, b2) = restore(&cds, 0, 0);
+            let (_m2, b2) = restore(&cds, 0, 0);
             assert_eq!(gb_cd_deinit(b2), GbStatus::Ok);
             assert_eq!(gb_cd_snapshot_size(b2, &mut k), GbStatus::NotInitialized);
-            let _ = m2.ptr();
         }
         assert_eq!(hash(live), h);
     }
