@@ -414,7 +414,9 @@ mod tests {
     const SECOND: usize = if cfg!(miri) { 0 } else { 3 };
     const STEPS: usize = if cfg!(miri) { 1 } else { 4 };
     /// Every `SKIP`-th byte is flipped and every `SKIP`-th length cut (all of them natively).
-    const SKIP: usize = if cfg!(miri) { 131 } else { 1 };
+    const SKIP: usize = if cfg!(miri) { 331 } else { 1 };
+    /// Bytes of the fresh target memory of the refusal tests (more than any bed here needs).
+    const ROOM: usize = if cfg!(miri) { 1 << 13 } else { 1 << 16 };
     const PATTERN: u64 = 0x5A5A_5A5A_5A5A_5A5A;
 
     fn defs() -> (GbBedDef, GbCdDef) {
@@ -612,10 +614,10 @@ mod tests {
                 let r =
                     gb_cd_snapshot_restore_size(bytes.as_ptr().cast(), bytes.len(), 0, 0, &mut n);
                 assert_eq!((r, n), (want, 77), "restore_size of {} bytes", bytes.len());
-                let mut fresh = Mem::new(1 << 16);
+                let mut fresh = Mem::new(ROOM);
                 let r = gb_cd_snapshot_restore(
                     fresh.ptr(),
-                    1 << 16,
+                    ROOM,
                     bytes.as_ptr().cast(),
                     bytes.len(),
                     0,
@@ -753,7 +755,7 @@ mod tests {
             assert_eq!(gb_bed_deposit(ca, 2), GbStatus::Ok);
             let mut n = 77;
             assert_eq!(gb_cd_snapshot_size(ca.cast(), &mut n), GbStatus::WrongKind);
-            let mut buf = vec![0u8; 1 << 14];
+            let mut buf = vec![0u8; ROOM];
             assert_eq!(
                 gb_cd_snapshot_save(ca.cast(), buf.as_mut_ptr().cast(), buf.len(), &mut n),
                 GbStatus::WrongKind
@@ -770,11 +772,11 @@ mod tests {
                 gb_cd_snapshot_restore_size(cas.as_ptr().cast(), cas.len(), 0, 0, &mut k),
                 GbStatus::WrongKind
             );
-            let mut fresh = Mem::new(1 << 16);
+            let mut fresh = Mem::new(ROOM);
             assert_eq!(
                 gb_cd_snapshot_restore(
                     fresh.ptr(),
-                    1 << 16,
+                    ROOM,
                     cas.as_ptr().cast(),
                     cas.len(),
                     0,
@@ -792,7 +794,7 @@ mod tests {
             assert_eq!(
                 gb_bed_snapshot_restore(
                     fresh.ptr(),
-                    1 << 16,
+                    ROOM,
                     cds.as_ptr().cast(),
                     cds.len(),
                     0,
