@@ -4,6 +4,7 @@
 
 use super::beds::{self, BedPicture, Method};
 use super::config::{Experiment, StudyConfig};
+use super::pictures;
 use super::regimes;
 use super::run::runs_path;
 use super::stats::{self, Estimate, RunData, ThetaMean};
@@ -152,8 +153,8 @@ impl Analysis {
     }
 }
 
-/// Reads the runs of every experiment from `out` and derives everything; builds the picture
-/// beds.
+/// Reads the runs of every experiment and the stored picture beds from `out` and derives
+/// everything.
 pub fn analyse(cfg: &StudyConfig, out: &Path) -> Result<Analysis, CliError> {
     let mut methods = Vec::new();
     for e in &cfg.experiments {
@@ -172,24 +173,19 @@ pub fn analyse(cfg: &StudyConfig, out: &Path) -> Result<Analysis, CliError> {
             transitions,
         });
     }
-    // The picture beds, in parallel (each CD bed takes minutes at the paper's sizes).
+    // The picture beds: the CA bed of Fig. 5 (a) is rebuilt (milliseconds), the CD ones are
+    // restored from the snapshots the study's workers stored (`pictures`).
     let m9 = Method::Cd; // Fig. 9 is a CD bed in the paper.
-    let build9 = || {
-        let t0 = std::time::Instant::now();
-        beds::angle_histogram(m9, &cfg.fig9, cfg.polar_bins)
-            .map(|h| (h, t0.elapsed().as_secs_f64()))
-    };
-    let ((a5, b5), (c5, f9)) = rayon::join(
-        || {
-            rayon::join(
-                || beds::build(Method::Ca, &cfg.fig5),
-                || beds::build(Method::CaRelax, &cfg.fig5),
-            )
-        },
-        || rayon::join(|| beds::build(Method::Cd, &cfg.fig5), build9),
-    );
-    let fig5 = vec![a5?, b5?, c5?];
-    let (h9, fig9_wall_s) = f9?;
+    let mut fig5 = vec![beds::build(Method::Ca, &cfg.fig5)?];
+    let mut fig9 = None;
+    for job in pictures::jobs(cfg) {
+        if job.name.starts_with("fig09") {
+            fig9 = Some(pictures::load_histogram(&job, out, cfg.polar_bins)?);
+        } else {
+            fig5.push(pictures::load(&job, out)?);
+        }
+    }
+    let (h9, fig9_wall_s) = fig9.ok_or_else(|| CliError::runtime("the study has no Fig. 9 bed"))?;
     Ok(Analysis {
         cfg: cfg.clone(),
         methods,

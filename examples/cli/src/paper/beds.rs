@@ -216,7 +216,26 @@ pub fn build_with(method: Method, spec: &PictureSpec, cd: &CdDef) -> Result<BedP
         });
     }
     let (hb, steps, cap_hits) = cd_bed(method, &def, cd, n)?;
-    let v = hb.view();
+    from_cd(
+        method,
+        spec,
+        &hb.view(),
+        steps,
+        cap_hits,
+        t0.elapsed().as_secs_f64(),
+    )
+}
+
+/// The picture of a CD bed built by `method` for `spec` (a fresh one, or one restored from its
+/// snapshot, [`super::pictures`]): `steps`, `cap_hits` and `wall_s` as the build reported them.
+pub fn from_cd(
+    method: Method,
+    spec: &PictureSpec,
+    v: &granbed::cd::CdRef<'_>,
+    steps: u64,
+    cap_hits: u64,
+    wall_s: f64,
+) -> Result<BedPicture, CliError> {
     let b = v.bed();
     let metrics =
         metrics::measure(&b, &MetricsDef::default()).map_err(|e| kernel_err("metrics", e))?;
@@ -248,9 +267,9 @@ pub fn build_with(method: Method, spec: &PictureSpec, cd: &CdDef) -> Result<BedP
         disks,
         steps,
         cap_hits,
-        wall_s: t0.elapsed().as_secs_f64(),
+        wall_s,
         state_hash: v.state_hash(),
-        z_force: cdm::force_z(&v, FORCE_BEARING).1,
+        z_force: cdm::force_z(v, FORCE_BEARING).1,
     })
 }
 
@@ -288,28 +307,41 @@ pub fn angle_histogram(
         h.geometric_n = metrics::angle_histogram(&hb.bed(), tol, &mut h.geometric);
     } else {
         let (hb, _, _) = cd_bed(method, &def, &CdDef::default(), spec.particles)?;
-        h.geometric_n = metrics::angle_histogram(&hb.bed(), tol, &mut h.geometric);
-        h.force = vec![0u64; bins];
-        let w = 180.0 / bins as f64;
-        let force = &mut h.force;
-        let mut n = 0;
-        hb.view().for_each_force(|f| {
-            if is_disk(f.j) && f.normal > FORCE_BEARING {
-                // Oriented upwards (theta in (-90, 90]), as the geometric contacts.
-                let (x, y) = if f.ny > 0.0 || (f.ny == 0.0 && f.nx > 0.0) {
-                    (f.nx, f.ny)
-                } else {
-                    (-f.nx, -f.ny)
-                };
-                let t = x.atan2(y).to_degrees();
-                let b = (((t + 90.0) / w).ceil() as usize).clamp(1, bins) - 1;
-                force[b] += 1;
-                n += 1;
-            }
-        });
-        h.force_n = n;
+        h = cd_histogram(&hb.view(), bins);
     }
     Ok(h)
+}
+
+/// The contact-direction histograms of a CD bed in `bins` bins over (-90, 90]: its geometric
+/// contacts (`metrics::angle_histogram`) and its force-bearing contacts between disks.
+pub fn cd_histogram(v: &granbed::cd::CdRef<'_>, bins: usize) -> AngleHistogram {
+    let tol = MetricsDef::default().contact_tol;
+    let mut h = AngleHistogram {
+        geometric: vec![0u64; bins],
+        geometric_n: 0,
+        force: vec![0u64; bins],
+        force_n: 0,
+    };
+    h.geometric_n = metrics::angle_histogram(&v.bed(), tol, &mut h.geometric);
+    let w = 180.0 / bins as f64;
+    let force = &mut h.force;
+    let mut n = 0;
+    v.for_each_force(|f| {
+        if is_disk(f.j) && f.normal > FORCE_BEARING {
+            // Oriented upwards (theta in (-90, 90]), as the geometric contacts.
+            let (x, y) = if f.ny > 0.0 || (f.ny == 0.0 && f.nx > 0.0) {
+                (f.nx, f.ny)
+            } else {
+                (-f.nx, -f.ny)
+            };
+            let t = x.atan2(y).to_degrees();
+            let b = (((t + 90.0) / w).ceil() as usize).clamp(1, bins) - 1;
+            force[b] += 1;
+            n += 1;
+        }
+    });
+    h.force_n = n;
+    h
 }
 
 /// Fill colour of a disk with q contacts (viridis, q = 1..6; 0 light grey, 7+ black).

@@ -139,8 +139,21 @@ pub struct StudyConfig {
 /// Width of the tiny study's beds (60 disks on 10 base disks: a few layers, a density band).
 pub const TINY_WIDTH: f64 = 10.0;
 
-/// Disks of the Fig. 9 CD bed in the default study.
-pub const FIG9_DEFAULT_DISKS: usize = 250;
+/// Disks of the Fig. 9 CD bed (theta_c = 0) in the default study; the paper's 1000 with
+/// `--full`. A CD deposition at theta_c = 0 costs about N^2.5 (docs/paper.md, "Wall time":
+/// 250 disks took 210 s of wall on a loaded machine).
+pub const FIG9_DEFAULT_DISKS: usize = 200;
+
+/// Disks of the Fig. 5 beds (theta_c = 40, CA, CA relaxed by CD, CD) in the default study; the
+/// paper's 500 with `--full`. The CD deposition of this bed is the longest job of the default
+/// study (250 disks: 129 s of CPU; 500 disks: 1588 s of wall, docs/paper.md, "Wall time").
+pub const FIG5_DEFAULT_DISKS: usize = 250;
+
+/// Disks of the Fig. 5 beds with `--full` (the paper's).
+pub const FIG5_FULL_DISKS: usize = 500;
+
+/// Disks of the Fig. 9 bed with `--full` (the paper's CD beds).
+pub const FIG9_FULL_DISKS: usize = 1000;
 
 /// The angles `0, step, 2 step, ..., 90`.
 pub fn grid(step: f64) -> Vec<f64> {
@@ -267,16 +280,18 @@ impl StudyConfig {
             Size::Default | Size::Full => (
                 PictureSpec {
                     theta_c: 40.0,
-                    particles: 500,
+                    particles: if size == Size::Full {
+                        FIG5_FULL_DISKS
+                    } else {
+                        FIG5_DEFAULT_DISKS
+                    },
                     width: 32.0,
                     seed,
                 },
                 PictureSpec {
                     theta_c: 0.0,
-                    // The paper's CD beds have 1000 disks; the default draws a smaller one
-                    // (a CD deposition at theta_c = 0 costs about N^2.5: 31 s for 200 disks).
                     particles: if size == Size::Full {
-                        1000
+                        FIG9_FULL_DISKS
                     } else {
                         FIG9_DEFAULT_DISKS
                     },

@@ -4,7 +4,8 @@
 //! (paper against granbed). See `docs/paper.md`.
 //!
 //! - [`config`]: what is run (default, `--full`, `--tiny`);
-//! - [`run`] and [`store`]: the runs on every core, appended to CSV as they finish, `--resume`;
+//! - [`run`], [`store`] and [`pictures`]: the runs and the CD picture beds on every core, rows
+//!   appended to CSV as they finish, beds stored as snapshots, `--resume`;
 //! - [`stats`], [`regimes`], [`analysis`]: means, bootstrap, transitions;
 //! - [`figures`], [`plot`], [`png`], [`beds`]: the figures;
 //! - [`report`]: the report, `REPORT.md`.
@@ -13,6 +14,7 @@ pub mod analysis;
 pub mod beds;
 pub mod config;
 pub mod figures;
+pub mod pictures;
 pub mod plot;
 pub mod png;
 pub mod regimes;
@@ -237,23 +239,7 @@ pub fn run_paper(
     let runs = run::run_study(cfg, out, resume, threads, pb)?;
     pb.finish_and_clear();
     let t0 = std::time::Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| CliError::runtime(format!("thread pool: {e}")))?;
-    let spin = crate::sweep::progress_bar(0, "");
-    spin.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed_precise}]")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
-    );
-    spin.set_message(format!(
-        "building the picture beds by contact dynamics (Fig. 5: {} disks, Fig. 9: {} disks) and the figures",
-        cfg.fig5.particles, cfg.fig9.particles
-    ));
-    spin.enable_steady_tick(std::time::Duration::from_millis(200));
-    let a = pool.install(|| analysis::analyse(cfg, out));
-    spin.finish_and_clear();
-    let a = a?;
+    let a = analysis::analyse(cfg, out)?;
     let per_run: Vec<String> = a
         .methods
         .iter()
@@ -277,13 +263,18 @@ pub fn run_paper(
         )))
         .collect();
     let wall = format!(
-        "This invocation ran {} of {} beds in {:.1} s on {} threads ({} were already done). {}. \
-         Picture beds (built in parallel after the sweeps, one core each): {}.",
+        "This invocation ran {} of {} sweep beds and built {} of {} picture beds in {:.1} s on {} \
+         threads ({} sweep beds and {} picture beds were already done). {}. Picture beds (built \
+         on the same workers as the sweep beds, the picture beds first, one core each; wall \
+         seconds of the build that made them): {}.",
         runs.ran,
         runs.planned,
+        runs.pictures_built.len(),
+        runs.pictures_built.len() + runs.pictures_reused.len(),
         runs.wall_s,
-        pool.current_num_threads(),
+        runs.threads,
         runs.skipped,
+        runs.pictures_reused.len(),
         per_run.join("; "),
         pics.join(", ")
     );
@@ -293,6 +284,24 @@ pub fn run_paper(
         files,
         analysis_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// "picture beds: N built (names), M reused (names)".
+fn pictures_line(r: &run::RunReport) -> String {
+    let names = |v: &[String]| {
+        if v.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", v.join(", "))
+        }
+    };
+    format!(
+        "picture beds: {} built{}, {} reused{}",
+        r.pictures_built.len(),
+        names(&r.pictures_built),
+        r.pictures_reused.len(),
+        names(&r.pictures_reused)
+    )
 }
 
 /// The whole `paper` command.
@@ -309,12 +318,13 @@ pub fn paper(a: &PaperArgs) -> Result<(), CliError> {
         let r = run::run_study(&cfg, &a.out, a.resume, threads, &pb)?;
         pb.finish_and_clear();
         println!(
-            "granbed paper ({}): {} beds run in {:.1} s, {} skipped (already in {})",
+            "granbed paper ({}): {} beds run in {:.1} s, {} skipped (already in {}); {}",
             cfg.size.name(),
             r.ran,
             r.wall_s,
             r.skipped,
-            a.out.display()
+            a.out.display(),
+            pictures_line(&r)
         );
         for (p, b) in &r.dropped {
             println!("  dropped a cut last row ({b} bytes) of {}", p.display());
@@ -325,12 +335,13 @@ pub fn paper(a: &PaperArgs) -> Result<(), CliError> {
     let mut so = std::io::stdout().lock();
     let _ = writeln!(
         so,
-        "granbed paper ({}): {} beds run in {:.1} s, {} skipped (already in {}), analysis {:.1} s",
+        "granbed paper ({}): {} beds run in {:.1} s, {} skipped (already in {}); {}; analysis {:.1} s",
         cfg.size.name(),
         o.runs.ran,
         o.runs.wall_s,
         o.runs.skipped,
         a.out.display(),
+        pictures_line(&o.runs),
         o.analysis_s
     );
     for (p, b) in &o.runs.dropped {
