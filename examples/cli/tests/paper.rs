@@ -521,3 +521,182 @@ fn regime_transitions_of_synthetic_connectivity_curves() {
         Some(0.55)
     );
 }
+
+/// The bytes of every stored picture bed file (`bed_*.snap`, `bed_*.csv`) in `dir`, by name.
+fn picture_files(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().to_string();
+            n.starts_with("bed_") && (n.ends_with(".snap") || n.ends_with(".csv"))
+        })
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().to_string(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn resume_reuses_the_stored_picture_beds_and_rebuilds_only_missing_ones() {
+    let runs_only = |out: &Path, extra: &[&str]| {
+        let mut a = vec!["--runs-only"];
+        a.extend_from_slice(extra);
+        tiny(out, &a)
+    };
+    let d = fresh("pictures-resume");
+    let o = runs_only(&d, &[]);
+    ok(&o);
+    let msg = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(msg.contains("picture beds: 3 built"), "{msg}");
+    let first = picture_files(&d);
+    // Three beds, a snapshot and a one-row CSV each.
+    assert_eq!(
+        first.keys().map(String::as_str).collect::<Vec<_>>(),
+        [
+            "bed_fig05b_ca-relax.csv",
+            "bed_fig05b_ca-relax.snap",
+            "bed_fig05c_cd.csv",
+            "bed_fig05c_cd.snap",
+            "bed_fig09_cd.csv",
+            "bed_fig09_cd.snap",
+        ]
+    );
+
+    // A resume of the complete folder builds nothing and leaves the files as they are.
+    let o = runs_only(&d, &["--resume"]);
+    ok(&o);
+    let msg = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(msg.contains("0 beds run"), "{msg}");
+    assert!(
+        msg.contains("picture beds: 0 built, 3 reused (fig05b_ca-relax, fig05c_cd, fig09_cd)"),
+        "{msg}"
+    );
+    assert_eq!(picture_files(&d), first);
+
+    // The whole study (figures, report) on the complete folder reuses them too.
+    let o = tiny(&d, &["--resume"]);
+    ok(&o);
+    let msg = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(msg.contains("picture beds: 0 built, 3 reused"), "{msg}");
+    assert!(d.join("fig05c_cd.png").exists() && d.join("fig09_polar.png").exists());
+    assert_eq!(picture_files(&d), first);
+
+    // A missing snapshot and a cut one (an interrupted write) are built again, and only
+    // those; the rebuilt files are the same bytes (the builds are deterministic).
+    std::fs::remove_file(d.join("bed_fig09_cd.snap")).unwrap();
+    let snap = d.join("bed_fig05c_cd.snap");
+    let bytes = std::fs::read(&snap).unwrap();
+    std::fs::write(&snap, &bytes[..bytes.len() / 2]).unwrap();
+    let o = runs_only(&d, &["--resume"]);
+    ok(&o);
+    let msg = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(msg.contains("0 beds run"), "{msg}");
+    assert!(msg.contains("picture beds: 2 built"), "{msg}");
+    assert!(msg.contains("1 reused (fig05b_ca-relax)"), "{msg}");
+    let again = picture_files(&d);
+    for (name, b) in &first {
+        if name.ends_with(".snap") {
+            assert_eq!(&again[name], b, "{name}");
+        }
+    }
+
+    // Without --resume a folder holding picture beds is refused, nothing touched.
+    let e = fresh("pictures-only");
+    std::fs::create_dir_all(&e).unwrap();
+    for (name, b) in &first {
+        std::fs::write(e.join(name), b).unwrap();
+    }
+    let o = runs_only(&e, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    // Picture beds of another study (another seed) refuse the resume.
+    let o = runs_only(&e, &["--resume", "--seed", "7"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("bed_fig05b_ca-relax.csv: another bed"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(picture_files(&e), first);
+}
+
+#[test]
+fn a_stored_picture_bed_loads_back_as_the_bed_that_was_built() {
+    use granbed_cli::paper::pictures;
+    let d = fresh("pictures-load");
+    std::fs::create_dir_all(&d).unwrap();
+    let cfg = StudyConfig::new(Size::Tiny, 3);
+    for job in pictures::jobs(&cfg) {
+        let built = pictures::build_and_store(&job, &d).unwrap();
+        let loaded = pictures::load(&job, &d).unwrap();
+        // Everything, wall seconds included (stored in the bed's CSV); Debug compares NaN too.
+        assert_eq!(format!("{loaded:?}"), format!("{built:?}"), "{}", job.name);
+        // And the same bed as a fresh build.
+        let fresh_pic = beds::build(job.method, &job.spec).unwrap();
+        assert_eq!(fresh_pic.state_hash, built.state_hash, "{}", job.name);
+        assert_eq!(fresh_pic.disks, built.disks, "{}", job.name);
+        assert_eq!(fresh_pic.contacts, built.contacts, "{}", job.name);
+        // The histogram from the stored bed is the one of a fresh build.
+        let (h, _) = pictures::load_histogram(&job, &d, cfg.polar_bins).unwrap();
+        assert_eq!(
+            h,
+            beds::angle_histogram(job.method, &job.spec, cfg.polar_bins).unwrap()
+        );
+        // The one-row CSV is readable as a table with the documented header.
+        let mut r = csv::Reader::from_path(job.meta_path(&d)).unwrap();
+        let h: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+        assert_eq!(h, pictures::META_HEADER);
+        let rows: Vec<csv::StringRecord> = r.records().map(|x| x.unwrap()).collect();
+        assert_eq!(rows.len(), 1);
+        assert_eq!(&rows[0][0], job.name);
+        assert_eq!(rows[0][9], format!("{:016x}", built.state_hash));
+    }
+}
+
+#[test]
+fn the_workers_take_the_picture_beds_first_then_the_runs_longest_first() {
+    use granbed_cli::paper::run::{Job, plan};
+    for size in [Size::Tiny, Size::Default, Size::Full] {
+        let cfg = StudyConfig::new(size, 1);
+        let jobs = plan(&cfg);
+        let runs: usize = cfg.experiments.iter().map(|e| e.jobs().len()).sum();
+        assert_eq!(jobs.len(), 3 + runs, "{size:?}");
+        // The three CD picture beds first.
+        assert!(jobs[..3].iter().all(Job::is_picture), "{size:?}");
+        assert!(!jobs[3..].iter().any(Job::is_picture), "{size:?}");
+        // Then the runs by non-increasing estimated cost, a CD deposition first.
+        assert!(
+            jobs[3..].windows(2).all(|w| w[0].cost() >= w[1].cost()),
+            "{size:?}"
+        );
+        assert!(
+            matches!(&jobs[3], Job::Run { spec, .. } if spec.model == Model::Cd),
+            "{size:?}"
+        );
+        // Every run of every experiment exactly once.
+        let mut keys: Vec<(usize, u64, u32)> = jobs
+            .iter()
+            .filter_map(|j| match j {
+                Job::Run { experiment, spec } => {
+                    Some((*experiment, spec.theta_c.to_bits(), spec.run))
+                }
+                Job::Picture(_) => None,
+            })
+            .collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), runs, "{size:?}");
+    }
+    // The default draws smaller picture beds than --full, which has the paper's.
+    let (d, f) = (
+        StudyConfig::new(Size::Default, 1),
+        StudyConfig::new(Size::Full, 1),
+    );
+    assert_eq!((f.fig5.particles, f.fig9.particles), (500, 1000));
+    assert_eq!((f.fig5.theta_c, f.fig9.theta_c), (40.0, 0.0));
+    assert!(d.fig5.particles < f.fig5.particles && d.fig9.particles < f.fig9.particles);
+}

@@ -19,7 +19,7 @@
 
 use super::analysis::{Analysis, CD_MISSING, MethodData, PAPER_MODELS, model_named};
 use super::beds::bed_svg;
-use super::plot::{self, BarChart, Label, Marker, Polar, Series, VMark, XyChart, colors};
+use super::plot::{self, BarChart, Label, Legend, Marker, Polar, Series, VMark, XyChart, colors};
 use super::png::svg_to_png;
 use super::stats::ThetaMean;
 use crate::error::CliError;
@@ -217,6 +217,9 @@ fn regime_marks(a: &Analysis, y: (f64, f64)) -> (Vec<VMark>, Vec<Label>) {
 }
 
 const RHO_AXIS: (f64, f64) = (0.3, 0.95);
+/// The rho axis label of Figs. 11-13, which says what the vertical marks are.
+const RHO_LABEL: &str =
+    "ρ   (dashed: regime boundaries estimated from the data, shaded ± 1 s.d.; (a)-(d): CA regimes)";
 const THETA_AXIS: (f64, f64) = (-2.0, 92.0);
 
 /// Draws every figure into `dir`; returns the files written.
@@ -298,7 +301,8 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         y: (y0.min(0.0), y1.max(0.72)),
         series: vs_theta(a, &ms, an),
         hlines: vec![(2.0 / 3.0, "a = 2/3 (p = cos θ / 2)".into())],
-        legend_upper_left: true,
+        // Lower right: the CA curve rises through the upper left.
+        legend: Legend::LowerRight,
         ..Default::default()
     };
     files.extend(save(dir, "fig08_a_theta", &plot::xy_svg(&c)?, sc)?);
@@ -375,7 +379,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         let (vmarks, labels) = regime_marks(a, y);
         XyChart {
             title,
-            xlabel: "ρ".into(),
+            xlabel: RHO_LABEL.into(),
             ylabel: ylabel.into(),
             x: RHO_AXIS,
             y,
@@ -383,7 +387,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             vmarks,
             labels,
             hlines: hl,
-            legend_upper_left: false,
+            legend: Legend::UpperRight,
         }
     };
     let zf_rho = z_force_series(a, true);
@@ -398,16 +402,18 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         vec![(4.0, "z = 4".into())],
     );
     let mut c = c;
-    c.legend_upper_left = true;
+    c.legend = Legend::UpperLeft;
     files.extend(save(dir, "fig11_z_rho", &plot::xy_svg(&c)?, sc)?);
     let (y0, y1) = all_y(&an);
-    let c = xy_rho(
+    let mut c = xy_rho(
         format!("Fig. 12: anisotropy vs ρ{miss}"),
         "a",
         (y0.min(0.0), y1 + 0.15 * (y1 - y0)),
         vs_rho(a, &ms, an),
         vec![],
     );
+    // Lower left: the CA curve runs through the top of the chart.
+    c.legend = Legend::LowerLeft;
     files.extend(save(dir, "fig12_a_rho", &plot::xy_svg(&c)?, sc)?);
     let (y0, y1) = all_y(&tf);
     let mut c = xy_rho(
@@ -417,7 +423,7 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         vs_rho(a, &ms, tf),
         vec![],
     );
-    c.legend_upper_left = true;
+    c.legend = Legend::UpperLeft;
     files.extend(save(dir, "fig13_thetaf_rho", &plot::xy_svg(&c)?, sc)?);
 
     // Fig. 14: P_1..P_6 against rho.
@@ -448,7 +454,14 @@ pub fn all(a: &Analysis, dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 vs_rho(a, &ms, f),
                 vec![],
             );
-            c.legend_upper_left = q >= 4;
+            c.xlabel = "ρ".into();
+            // One legend for the six panels, in P6, whose upper left is empty (P6 is zero
+            // below rho = 0.7); legends in the other panels covered their data.
+            c.legend = if q == 6 {
+                Legend::UpperLeft
+            } else {
+                Legend::None
+            };
             plot::draw_xy(area, &c, 13)?;
         }
         Ok(())

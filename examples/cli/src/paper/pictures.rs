@@ -241,8 +241,8 @@ pub fn read_meta(job: &PictureJob, out: &Path) -> Result<Option<Meta>, CliError>
     };
     let bad = |what: &str| {
         CliError::usage(format!(
-            "{}: {what}; it is not a picture bed of this study (another size or seed?): choose \
-             another --out or remove it",
+            "{}: {what}; it is not a file of this study (a picture bed of another size or \
+             seed?): choose another --out or remove it",
             path.display()
         ))
     };

@@ -84,8 +84,25 @@ pub struct XyChart {
     pub hlines: Vec<(f64, String)>,
     /// Texts.
     pub labels: Vec<Label>,
-    /// Legend position.
-    pub legend_upper_left: bool,
+    /// Where the legend goes.
+    pub legend: Legend,
+}
+
+/// Where an x-y chart's legend goes: a corner of the plotting area, or nowhere (a panel of a
+/// multi-panel figure whose legend is in another panel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Legend {
+    /// Upper right, below the regime letters if any.
+    #[default]
+    UpperRight,
+    /// Upper left, below the regime letters if any.
+    UpperLeft,
+    /// Lower right.
+    LowerRight,
+    /// Lower left.
+    LowerLeft,
+    /// No legend.
+    None,
 }
 
 /// The colours of the methods (colour-blind safe, Okabe-Ito).
@@ -279,7 +296,7 @@ pub fn draw_xy(area: &Area, c: &XyChart, font: u32) -> Result<(), CliError> {
             )))
             .map_err(perr)?;
     }
-    if !c.series.is_empty() {
+    if !c.series.is_empty() && c.legend != Legend::None {
         // Below the regime letters (drawn in the top 5 % of the plot).
         let (w, h) = chart.plotting_area().dim_in_pixel();
         let chars = c
@@ -295,10 +312,11 @@ pub fn draw_xy(area: &Area, c: &XyChart, font: u32) -> Result<(), CliError> {
         } else {
             (h as f64 * 0.07) as i32 + 6
         };
-        let pos = if c.legend_upper_left {
-            SeriesLabelPosition::Coordinate(6, top)
-        } else {
-            SeriesLabelPosition::Coordinate(w as i32 - lw - 6, top)
+        let pos = match c.legend {
+            Legend::UpperLeft => SeriesLabelPosition::Coordinate(6, top),
+            Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+            _ => SeriesLabelPosition::Coordinate(w as i32 - lw - 6, top),
         };
         chart
             .configure_series_labels()
@@ -425,7 +443,13 @@ pub struct Polar {
 /// positive towards +x; the point-symmetric half (a contact normal and its opposite) in a
 /// lighter shade below.
 pub fn polar_svg(p: &Polar) -> Result<String, CliError> {
-    svg(640, 640, |root| {
+    // The diagram in the upper 640 x 640 pixels, its legend and note in a strip below it (a
+    // legend inside the diagram covered the lower lobes).
+    let entries = 2 + p.reference.len();
+    let strip = 16 + 20 * entries as u32 + 22;
+    svg(640, 640 + strip, |whole| {
+        let (root, below) = whole.split_vertically(640);
+        let root = &root;
         let rmax_data = p
             .bins
             .iter()
@@ -501,22 +525,18 @@ pub fn polar_svg(p: &Polar) -> Result<String, CliError> {
                 p.color.mix(0.12).filled(),
             )))
             .map_err(perr)?;
+        let light = p.color.mix(0.35);
         chart
-            .draw_series(LineSeries::new(
-                close(mirror),
-                p.color.mix(0.35).stroke_width(1),
-            ))
+            .draw_series(LineSeries::new(close(mirror), light.stroke_width(1)))
             .map_err(perr)?;
         let col = p.color;
         chart
             .draw_series(LineSeries::new(outline.clone(), col.stroke_width(2)))
-            .map_err(perr)?
-            .label(p.name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+            .map_err(perr)?;
         chart
             .draw_series(outline.iter().map(|&q| Circle::new(q, 2, col.filled())))
             .map_err(perr)?;
-        for (name, c, curve) in &p.reference {
+        for (_, c, curve) in &p.reference {
             let c = *c;
             chart
                 .draw_series(DashedLineSeries::new(
@@ -525,27 +545,56 @@ pub fn polar_svg(p: &Polar) -> Result<String, CliError> {
                     4,
                     c.stroke_width(1),
                 ))
-                .map_err(perr)?
-                .label(name.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
+                .map_err(perr)?;
         }
-        chart
-            .draw_series(std::iter::once(Text::new(
+        // The legend: solid lines for the data, dashed for the reference curves.
+        let mut rows: Vec<(String, RGBColor, u32, bool)> = vec![
+            (p.name.clone(), col, 2, false),
+            (
+                "the same normals seen from the other disk (θ + 180°), shaded".to_string(),
+                light_rgb(col),
+                1,
+                false,
+            ),
+        ];
+        rows.extend(p.reference.iter().map(|(n, c, _)| (n.clone(), *c, 1, true)));
+        for (k, (name, c, w, dashed)) in rows.iter().enumerate() {
+            let y = 16 + 20 * k as i32;
+            let style = c.stroke_width(*w);
+            if *dashed {
+                for x in (24..54).step_by(9) {
+                    below
+                        .draw(&PathElement::new(vec![(x, y), (x + 5, y)], style))
+                        .map_err(perr)?;
+                }
+            } else {
+                below
+                    .draw(&PathElement::new(vec![(24, y), (54, y)], style))
+                    .map_err(perr)?;
+            }
+            below
+                .draw(&Text::new(
+                    name.clone(),
+                    (62, y - 7),
+                    ("sans-serif", 13).into_font().color(&BLACK),
+                ))
+                .map_err(perr)?;
+        }
+        below
+            .draw(&Text::new(
                 p.note.clone(),
-                (-lim * 0.98, -lim * 0.93),
-                ("sans-serif", 13).into_font().color(&BLACK),
-            )))
-            .map_err(perr)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font(("sans-serif", 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
+                (24, 16 + 20 * rows.len() as i32 - 4),
+                ("sans-serif", 13).into_font().color(&colors::GREY),
+            ))
             .map_err(perr)?;
         Ok(())
     })
+}
+
+/// `c` mixed with 65 % white (the shade of the mirrored half of a polar diagram).
+fn light_rgb(c: RGBColor) -> RGBColor {
+    let m = |v: u8| (v as f64 * 0.35 + 255.0 * 0.65).round() as u8;
+    RGBColor(m(c.0), m(c.1), m(c.2))
 }
 
 /// A round step near `x` (1, 2 or 5 times a power of ten).

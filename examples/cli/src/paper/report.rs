@@ -724,6 +724,29 @@ pub fn report(a: &Analysis, wall: &str) -> String {
             let _ = writeln!(o, "| {l} | — | — | — | — | {CD_MISSING} |");
         }
     }
+    let (f5, f9) = (&a.cfg.fig5, &a.cfg.fig9);
+    let _ = writeln!(
+        o,
+        "\nWhat each figure is made of: Figs. 2, 6-8 and 10-15 from the sweeps above (every \
+         label carries its disk count when the sweeps differ in size); the single beds below.\n"
+    );
+    let _ = writeln!(
+        o,
+        "| figure | bed | θc | disks | width | seed | the paper's |"
+    );
+    let _ = writeln!(o, "| --- | --- | --- | --- | --- | --- | --- |");
+    let _ = writeln!(
+        o,
+        "| Fig. 5 (a), (b), (c) | CA; CA relaxed by CD; CD deposition of the same drop sequence | \
+         {}° | {} | {} d | {} | 500 disks at θc = 40° |",
+        f5.theta_c, f5.particles, f5.width, f5.seed
+    );
+    let _ = writeln!(
+        o,
+        "| Fig. 9 | CD deposition | {}° | {} | {} d | {} | a CD bed at θc = 0 (its CD beds: \
+         1000 disks) |",
+        f9.theta_c, f9.particles, f9.width, f9.seed
+    );
     if a.named("cd").is_none() || a.named("ca-relax").is_none() {
         let _ = writeln!(
             o,
