@@ -4,10 +4,10 @@
 //! | file | paper | what |
 //! | --- | --- | --- |
 //! | fig02_rho_theta_ca | Fig. 2 | rho(theta_c), CA |
-//! | fig05a_ca, fig05b_ca-relax, fig05c_cd | Fig. 5 | one bed (theta_c = 40, 500 disks) per model |
+//! | fig05a_ca, fig05b_ca-relax, fig05c_cd | Fig. 5 | one bed (theta_c = 40; 250 disks by default, the paper's 500 with `--full`) per model |
 //! | fig06_rho_theta | Fig. 6 | rho(theta_c), every model |
 //! | fig07_z_theta, fig08_a_theta, fig10_thetaf_theta | Figs. 7, 8, 10 | z, a, theta_f against theta_c |
-//! | fig09_polar | Fig. 9 | polar diagram of p(theta), CD bed at theta_c = 0 |
+//! | fig09_polar | Fig. 9 | polar diagram of p(theta), CD bed at theta_c = 0 (200 disks by default, 1000 with `--full`) |
 //! | fig11_z_rho, fig12_a_rho, fig13_thetaf_rho | Figs. 11-13 | z, a, theta_f against rho |
 //! | fig14_pq_rho | Fig. 14 | P_1..P_6 against rho (six panels) |
 //! | fig15_connectivity | Fig. 15 | bar charts of P_q at rho = 0.5, 0.7, 0.8 |

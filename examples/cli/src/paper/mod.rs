@@ -78,7 +78,8 @@ pub struct Outcome {
     pub runs: run::RunReport,
     /// Every file written by the analysis.
     pub files: Vec<PathBuf>,
-    /// Wall seconds of the analysis (figures, pictures, report).
+    /// Wall seconds of the analysis (figures, report; the CD picture beds are restored from
+    /// their snapshots, built by the runs).
     pub analysis_s: f64,
 }
 
