@@ -368,8 +368,8 @@ mod imp {
     use crate::ptr;
     use core::mem::{align_of, size_of};
     use kernel::cd::{
-        Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, ContactForce, RelaxSummary,
-        ClosingLaw, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, StepStats, SweepOrder,
+        Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, ClosingLaw, ContactForce,
+        RelaxSummary, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, StepStats, SweepOrder,
     };
     use kernel::{BedDef, BedMut, BedRef, BedState, CdDef, Disk};
 

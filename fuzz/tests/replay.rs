@@ -570,32 +570,30 @@ fn f11_vanishing_relaxation_is_refused() {
     assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()));
 }
 
-/// Fuzz finding F12 (`cd` target, fourth run), **open**: a valid but far-from-paper definition
+/// Fuzz finding F12 (`cd` target, fourth run), **fixed**: a valid but far-from-paper definition
 /// (diameter 18.5 m, Δt = 0.3 s, so g Δt = 100 v_max and one step can move two disks 0.49 d
-/// into each other) with theta_c = 0 gives unconverged (stalled) steps whose overlap exceeds
-/// `validate::CD_OVERLAP_TOL`; the push-out (0.1 v_max) cannot recover it. The step's
-/// `check_cd` reports `Invariant(Overlap)`. Waiting for the solver work of issue 4 (a more
-/// robust solve of stalled steps) or a validated bound on the per-step travel; ignored until
-/// then so that the replay stays green. Input: `fuzz/known/cd/` (not replayed with the corpus).
+/// into each other) with theta_c = 0 gave unconverged (stalled) steps whose overlap exceeded
+/// `validate::CD_OVERLAP_TOL`; the push-out (0.1 v_max) could not recover it, and `check_cd`
+/// reported `Invariant(Overlap)`. Fixed by the position projection (`CdDef::projection`,
+/// docs/cd.md §3 step 6), which removes every overlap at the end of the step whatever the
+/// velocity solve did. Input: `fuzz/known/cd/` (not replayed with the corpus).
 #[test]
-#[ignore = "open finding F12: overlap beyond tolerance after stalled steps of a coarse time step"]
-fn f12_coarse_step_overlap_is_open() {
+fn f12_coarse_step_overlap_is_fixed() {
     let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("known/cd/f12-large-step-overlap");
     granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
 }
 
-/// Fuzz finding F13 (`cd_abi` target, second run, 1 865 executions), **open**: a valid
+/// Fuzz finding F13 (`cd_abi` target, second run, 1 865 executions), **fixed**: a valid
 /// definition with `max_sweeps = 1` (`SolverDef::validate` takes any count from 1) relaxing a
-/// 24-disk CA packing (walls, floor, radii 0.35-0.6, theta_c 25, seed 59) leaves overlaps beyond
+/// 24-disk CA packing (walls, floor, radii 0.35-0.6, theta_c 25, seed 59) left overlaps beyond
 /// `validate::CD_OVERLAP_TOL` after 59 steps (`Invariant(Overlap)`, `GB_STATUS_INVARIANT`
-/// through the C ABI). Two sweeps reach 0.15 d, ten 0.010 d, the default 3000 0.0067 d. Needs a lower bound on
-/// `max_sweeps` in `SolverDef::validate` or a solver that resolves deep contacts in one sweep
-/// (kernel/src/cd/def.rs, step.rs; not this helper's files). The `cd_abi` target steps with at
-/// least `MIN_SWEEPS` = 10 until then. Input: `fuzz/known/cd_abi/` (not replayed).
+/// through the C ABI); two sweeps reached 0.15 d, ten 0.010 d, the default 3000 0.0067 d.
+/// Fixed by the position projection (`CdDef::projection`), which removes the overlaps a short
+/// velocity solve leaves. The `cd_abi` target still steps with at least `MIN_SWEEPS` = 10 (not
+/// needed any more; kept so that its corpus stays meaningful). Input: `fuzz/known/cd_abi/`.
 #[test]
-#[ignore = "open finding F13: one sweep per step leaves overlaps beyond the tolerance"]
-fn f13_single_sweep_overlap_is_open() {
+fn f13_single_sweep_overlap_is_fixed() {
     assert_eq!(f13_relax(1), Ok(()), "max_sweeps = 1");
 }
 
