@@ -13,7 +13,17 @@
 //! - `GRANBED_BENCH_STALL`, `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`,
 //!   `GRANBED_BENCH_KRYLOV_GROWTH`, `GRANBED_BENCH_CHECK`: override those `SolverDef` fields;
 //! - `GRANBED_BENCH_TOUCH`: `CdDef::touch` for `step` and `deposit` (default 1e-6);
+//! - `GRANBED_BENCH_PROJECTION`: `CdDef::projection` (default 1e-2; 0 = off),
+//!   `GRANBED_BENCH_CLOSING` (`frictionless`, the default, or `full`): `CdDef::closing`, and
+//!   `GRANBED_BENCH_PROJECTION_SWEEPS` (`SolverDef::projection_sweeps`), for `step` and
+//!   `deposit` (`GRANBED_BENCH_PROJECTION=0 GRANBED_BENCH_CLOSING=full` is the velocity-only
+//!   scheme of granbed 0.1, for before/after figures on one binary);
+//! - `GRANBED_BENCH_STEP_OFF=1`: in `step`, also time every tolerance on the same relaxed bed
+//!   with `projection = 0, closing = Full` (the cost of the projection and closing law);
+//! - `GRANBED_BENCH_PROGRESS=k`: in `deposit`, print the running totals (wall, CPU, steps,
+//!   unconverged steps, overlap) to stderr every k disks;
 //! - `GRANBED_BENCH_REPS` (default 3).
+use granbed::cd::ClosingLaw;
 use granbed::cd::local::{Block, Law, Prepared, solve_prepared};
 use granbed::cd::{Body, CdContact, Slot};
 use granbed::{BedDef, CdDef, SolverDef};
@@ -123,10 +133,13 @@ fn bench_step(reps: usize) {
         let cd = cd_from_env();
         let mut h = Heap::new(&def, &cd, n, n);
         let t = Instant::now();
+        let cpu0 = cpu_ns();
         let r = h.cd().relax(&mut []).unwrap();
         println!(
-            "bed {n} disks: relax {:.2?} ({} steps, {:.0} sweeps/step, rho {:.4} -> {:.4}, settled {})",
+            "bed {n} disks ({}): relax {:.2?} (CPU {:.2} s; {} steps, {:.0} sweeps/step, rho {:.4} -> {:.4}, settled {})",
+            scheme(&cd),
             t.elapsed(),
+            (cpu_ns() - cpu0) * 1e-9,
             r.run.steps,
             r.run.sweeps_mean,
             r.rho_before,
@@ -134,6 +147,7 @@ fn bench_step(reps: usize) {
             r.settled
         );
         let relaxed = h;
+        let also_off = std::env::var("GRANBED_BENCH_STEP_OFF").is_ok_and(|v| v == "1");
         for tol in env_list(
             "GRANBED_BENCH_STEP_TOLS",
             "1e-2,1e-3,1e-4,1e-5,1e-6,1e-7,1e-8",
@@ -141,60 +155,114 @@ fn bench_step(reps: usize) {
             // Every tolerance starts from the same relaxed bed.
             let mut h = relaxed.clone();
             h.cst.set_solver(solver_from_env(tol)).unwrap();
-            let mut c = h.cd();
-            for _ in 0..20 {
-                c.step().unwrap();
+            time_steps(&mut h, reps, &format!("tol {tol:e}"));
+            if also_off {
+                // The same relaxed bed stepped with the velocity-only scheme of granbed 0.1.
+                let mut h = relaxed.clone();
+                let off = CdDef {
+                    projection: 0.0,
+                    closing: ClosingLaw::Full,
+                    solver: solver_from_env(tol),
+                    ..cd
+                };
+                h.cst.set_def(&off).unwrap();
+                time_steps(
+                    &mut h,
+                    reps,
+                    &format!("tol {tol:e}, projection 0, closing Full"),
+                );
             }
-            let mut times = Vec::new();
-            let (mut sweeps, mut kry, mut contacts, mut res) = (0u64, 0u64, 0u64, 0.0f64);
-            let mut unconverged = 0;
-            let cpu0 = cpu_ns();
-            for _ in 0..(50 * reps.max(1)).div_ceil(3) {
-                let t = Instant::now();
-                let s = c.step().unwrap();
-                times.push(t.elapsed().as_secs_f64() * 1e6);
-                sweeps += s.sweeps as u64;
-                kry += s.krylov_iterations as u64;
-                contacts = s.contacts as u64;
-                res = res.max(s.residual);
-                unconverged += (s.converged == 0) as u32;
-            }
-            let k = times.len();
-            let cpu_us = (cpu_ns() - cpu0) * 1e-3 / k as f64;
-            times.sort_by(|a, b| a.partial_cmp(b).unwrap());
-            println!(
-                "  tol {tol:e}: step CPU {cpu_us:.1} us (mean), wall median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns per contact per step (min), unconverged {unconverged} of {k}, residual max {res:.1e}",
-                times[k / 2],
-                times[0],
-                sweeps as f64 / k as f64,
-                kry as f64 / k as f64,
-                times[0] * 1e3 / contacts.max(1) as f64,
-            );
         }
     }
 }
 
-/// The default CD definition with `GRANBED_BENCH_TOUCH` (`CdDef::touch`) if set.
+/// Steps `h` 20 times (warm-up), then times `50 reps / 3` steps (at least 17) and prints the
+/// per-step figures: on-CPU time (mean over the timed steps: the thread's schedstat advances
+/// in scheduler ticks, too coarse for one step), wall time (mean, median, min), sweeps, Krylov
+/// iterations, overlaps.
+fn time_steps(h: &mut Heap, reps: usize, label: &str) {
+    let mut c = h.cd();
+    for _ in 0..20 {
+        c.step().unwrap();
+    }
+    let mut times = Vec::new();
+    let (mut sweeps, mut kry, mut contacts, mut res) = (0u64, 0u64, 0u64, 0.0f64);
+    let (mut unconverged, mut overlap) = (0, 0.0f64);
+    let cpu_start = cpu_ns();
+    for _ in 0..(50 * reps.max(1)).div_ceil(3) {
+        let t = Instant::now();
+        let s = c.step().unwrap();
+        times.push(t.elapsed().as_secs_f64() * 1e6);
+        sweeps += s.sweeps as u64;
+        kry += s.krylov_iterations as u64;
+        contacts = s.contacts as u64;
+        res = res.max(s.residual);
+        overlap = overlap.max(s.penetration_max);
+        unconverged += (s.converged == 0) as u32;
+    }
+    let k = times.len();
+    let cpu_us = (cpu_ns() - cpu_start) * 1e-3 / k as f64;
+    let wall_mean = times.iter().sum::<f64>() / k as f64;
+    times.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    println!(
+        "  {label}: step CPU mean {cpu_us:.1} us, wall mean {wall_mean:.1} us, median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns wall per contact per step (median), unconverged {unconverged} of {k}, residual max {res:.1e}, overlap max {overlap:.1e} d",
+        times[k / 2],
+        times[0],
+        sweeps as f64 / k as f64,
+        kry as f64 / k as f64,
+        times[k / 2] * 1e3 / contacts.max(1) as f64,
+    );
+}
+
+/// The default CD definition with `GRANBED_BENCH_TOUCH` (`CdDef::touch`),
+/// `GRANBED_BENCH_PROJECTION` (`CdDef::projection`), `GRANBED_BENCH_CLOSING` (`full` or
+/// `frictionless`: `CdDef::closing`) and `GRANBED_BENCH_PROJECTION_SWEEPS`
+/// (`SolverDef::projection_sweeps`) where set.
 fn cd_from_env() -> CdDef {
+    let ev = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
     let mut cd = CdDef::default();
-    if let Some(v) = std::env::var("GRANBED_BENCH_TOUCH")
-        .ok()
-        .and_then(|s| s.parse().ok())
-    {
+    if let Some(v) = ev("GRANBED_BENCH_TOUCH") {
         cd.touch = v;
     }
+    if let Some(v) = ev("GRANBED_BENCH_PROJECTION") {
+        cd.projection = v;
+    }
+    if let Ok(v) = std::env::var("GRANBED_BENCH_CLOSING") {
+        cd.closing = match v.trim() {
+            "full" | "Full" => ClosingLaw::Full,
+            "frictionless" | "Frictionless" => ClosingLaw::Frictionless,
+            other => panic!("GRANBED_BENCH_CLOSING: {other:?} is not full or frictionless"),
+        };
+    }
+    cd.solver = apply_solver_env(cd.solver);
     cd
+}
+
+/// A one-line description of the scheme (projection band, closing law) of `cd`.
+fn scheme(cd: &CdDef) -> String {
+    format!(
+        "projection {:e} (sweeps {}), closing {:?}",
+        cd.projection, cd.solver.projection_sweeps, cd.closing
+    )
 }
 
 /// Solver options at tolerance `tol`, overridden for experiments by `GRANBED_BENCH_STALL`,
 /// `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`, `GRANBED_BENCH_KRYLOV_GROWTH` and
 /// `GRANBED_BENCH_CHECK` (the `SolverDef` fields of the same meaning).
 fn solver_from_env(tol: f64) -> SolverDef {
-    let ev = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
-    let mut sd = SolverDef {
+    apply_solver_env(SolverDef {
         tolerance: tol,
         ..SolverDef::default()
-    };
+    })
+}
+
+/// `sd` with the `GRANBED_BENCH_*` solver overrides applied (see [`solver_from_env`]) and
+/// `GRANBED_BENCH_PROJECTION_SWEEPS`.
+fn apply_solver_env(mut sd: SolverDef) -> SolverDef {
+    let ev = |k: &str| std::env::var(k).ok().and_then(|s| s.parse::<f64>().ok());
+    if let Some(v) = ev("GRANBED_BENCH_PROJECTION_SWEEPS") {
+        sd.projection_sweeps = v as u32;
+    }
     if let Some(v) = ev("GRANBED_BENCH_STALL") {
         sd.stall_sweeps = v as u32;
     }
@@ -217,6 +285,8 @@ fn solver_from_env(tol: f64) -> SolverDef {
 /// step until settled or the per-disk cap), so that the contact visits can be counted.
 struct DepositRun {
     secs: f64,
+    /// On-CPU time of the deposition (thread schedstat), s.
+    cpu: f64,
     steps: u64,
     sweeps: u64,
     /// Sum over steps of sweeps × contacts: local block solves in the sweeps.
@@ -236,6 +306,7 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
     let mut c = h.cd();
     let mut r = DepositRun {
         secs: 0.0,
+        cpu: 0.0,
         steps: 0,
         sweeps: 0,
         visits: 0,
@@ -248,7 +319,22 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         rho: 0.0,
     };
     let t = Instant::now();
-    for _ in 0..n {
+    let cpu0 = cpu_ns();
+    let progress = std::env::var("GRANBED_BENCH_PROGRESS")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .unwrap_or(0);
+    for i in 0..n {
+        if progress > 0 && i > 0 && i % progress == 0 {
+            eprintln!(
+                "  {i} disks: wall {:.1} s, CPU {:.1} s, {} steps, {} unconverged, overlap max {:.1e} d",
+                t.elapsed().as_secs_f64(),
+                (cpu_ns() - cpu0) * 1e-9,
+                r.steps,
+                r.unconverged,
+                r.penetration_max
+            );
+        }
         c.release().unwrap();
         let mut settled = false;
         for _ in 0..cd.settle.max_steps {
@@ -269,6 +355,7 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         r.caps += !settled as u64;
     }
     r.secs = t.elapsed().as_secs_f64();
+    r.cpu = (cpu_ns() - cpu0) * 1e-9;
     r.rho = granbed::metrics::measure(&c.bed(), &granbed::MetricsDef::default())
         .map(|m| m.rho)
         .unwrap_or(f64::NAN);
@@ -304,14 +391,16 @@ fn bench_deposit(reps: usize) {
         runs.sort_by(|a, b| a.secs.partial_cmp(&b.secs).unwrap());
         let (best, med) = (&runs[0], runs[runs.len() / 2].secs);
         println!(
-            "deposit {n} disks, theta_c {theta}, tol {:e}: min {:.2} s (median {med:.2} s); {} steps ({:.1}/disk), {:.1} sweeps/step, {:.1} Krylov iterations/step, {:.1} ns per contact visit, unconverged {} (stalled {}), settle caps {}, penetration max {:.1e} d, contacts max {}, rho {:.4}",
+            "deposit {n} disks, theta_c {theta}, tol {:e}, {}: wall min {:.2} s (median {med:.2} s), CPU {:.2} s; {} steps ({:.1}/disk), {:.1} sweeps/step, {:.1} Krylov iterations/step, {:.1} ns CPU per contact visit, unconverged {} (stalled {}), settle caps {}, penetration max {:.1e} d, contacts max {}, rho {:.4}",
             cd.solver.tolerance,
+            scheme(&cd),
             best.secs,
+            best.cpu,
             best.steps,
             best.steps as f64 / n as f64,
             best.sweeps as f64 / best.steps.max(1) as f64,
             best.krylov as f64 / best.steps.max(1) as f64,
-            best.secs * 1e9 / best.visits.max(1) as f64,
+            best.cpu * 1e9 / best.visits.max(1) as f64,
             best.unconverged,
             best.stalled,
             best.caps,
