@@ -308,6 +308,17 @@ fn the_step_hook_names_the_broken_invariant() {
     t.disks[k].x = x;
     t.disks[k].y = y + 0.5;
     rebuild_grid(&mut t);
+    // The default step's position projection removes it (docs/cd.md §3 step 6) ...
+    let mut fixed = t.clone();
+    assert_eq!(fixed.cd().step().map(|_| ()), Ok(()));
+    // ... the velocity-only step (projection off) cannot, and the hook names it.
+    let def = *t.cst.def();
+    t.cst
+        .set_def(&granbed::CdDef {
+            projection: 0.0,
+            ..def
+        })
+        .unwrap();
     assert_eq!(
         t.cd().step().map(|_| ()),
         Err(Error::Invariant(Invariant::Overlap))
