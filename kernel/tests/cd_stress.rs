@@ -4,9 +4,11 @@
 //!
 //! Every stepped case checks, after every step:
 //! - all state finite (positions, velocities, angles, displacements, impulses);
-//! - the end-of-step overlap at most `PEN_TRANSIENT` = 0.1 d (a tenth of a diameter: the
-//!   largest displacement v_max Δt of one step with the defaults is 0.09 d) and, at the end,
-//!   the largest overlap over all pairs at most `PEN_FINAL` = 1e-5 d (docs/cd.md §10);
+//! - the end-of-step overlap at most `PEN_TRANSIENT` = 1e-3 d (the contact-dynamics issue's
+//!   bound for hard contacts, which the position projection of docs/cd.md §3 step 6 keeps;
+//!   0.1 d before it) and, at the end, the largest overlap over all pairs at most
+//!   `PEN_FINAL` = 1e-5 d (ten times the touch dead zone, 1e-6 d for two unit disks, within
+//!   which the projection leaves an overlap alone);
 //! - the solver's outcome: converged, or the non-convergence counted (StepStats and
 //!   CdCounters agree);
 //! - the mechanical energy (kinetic + m g y of the mobile disks) never grows within a
@@ -15,8 +17,10 @@
 //!   to ~1e-6 m̄ g d per step in converged steps and more in unconverged ones: measured and
 //!   printed, not asserted (an open finding, docs/stability.md).
 //!
-//! Cases whose checks fail today (energy growth in unconverged steps at θc = 0, mass ratio
-//! 1000) are run by `granbed stress` and listed in docs/stability.md, not asserted here.
+//! Cases whose checks fail today (mass ratio 1000 and size ratio 1:30: final overlaps of
+//! ~4e-4 d) are run by `granbed stress` and listed in docs/stability.md, not asserted here.
+//! θc = 0 and μ_r → 0, which failed before the projection and the frictionless closing step
+//! (95 % of the steps unconverged, overlaps up to 0.16 d), now pass every check here.
 //! The C ABI edges of the CA bed are in tests/c_abi/edge.c; the CD edges go through the Rust
 //! API here (the CD C ABI is written in parallel).
 #![cfg(all(feature = "cd", feature = "ca"))]
@@ -26,7 +30,7 @@ use cd_common::*;
 use granbed::scenes::{self, Placed, bed, dt_scaled, floor};
 use granbed::{BedDef, Bottom, CdDef, Error, StepStats};
 
-const PEN_TRANSIENT: f64 = 0.1;
+const PEN_TRANSIENT: f64 = 1e-3;
 const PEN_FINAL: f64 = 1e-5;
 
 /// What a checked run recorded.
@@ -302,14 +306,22 @@ fn theta_c_90_deposition_passes_every_check() {
 }
 
 #[test]
-fn theta_c_0_deposition_stays_finite_and_bounded_and_reports_non_convergence() {
-    // Energy growth in unconverged steps is a known failure (docs/stability.md); what holds
-    // is asserted by `step`: finite, overlap <= 0.1 d, non-convergence counted; converged
-    // steps do not gain energy beyond the push-out allowance.
-    let mut h = HeapCd::new(&bed(8.0, 0.0), &CdDef::default(), 10, 0);
-    let rec = deposit(&mut h, 10);
-    assert_eq!(h.cst.counters().unconverged_steps, rec.unconverged);
-    assert!(rec.pen_transient <= PEN_TRANSIENT);
+fn theta_c_0_and_mu_r_tiny_depositions_pass_every_check() {
+    // θc = 0 exactly (the paper's perfect-crystal limit) and θc = 0.01° (μ_r 1.7e-4). Before
+    // the position projection and the frictionless closing step (docs/cd.md §3, §4) these
+    // failed: 95 % of the steps stalled unconverged, transient overlaps up to 0.16 d. Now
+    // every check holds, and non-convergence is no longer the rule: fewer than half of the
+    // steps may be unconverged (each one still counted, asserted by `step`).
+    for theta in [0.0, 0.01] {
+        let (h, rec) = deposition_passes(&bed(8.0, theta), &CdDef::default(), 10);
+        assert_eq!(h.cst.counters().unconverged_steps, rec.unconverged);
+        assert!(
+            2 * rec.unconverged < rec.steps,
+            "theta_c {theta}: {} of {} steps unconverged",
+            rec.unconverged,
+            rec.steps
+        );
+    }
 }
 
 #[test]

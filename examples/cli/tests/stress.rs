@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 //! `granbed stress` on a tiny configuration: every case runs and gets a row; the CSV and the
 //! Markdown table parse back; every case whose definition the kernel must refuse is
-//! `refused` with the kernel's message, every other case has finite numbers, and the cases
-//! that pass at any size (resting scenes, API edges, θc = 90°) pass.
+//! `refused` with the kernel's message, every other case has finite numbers and passes
+//! (`pass` or `pass+E`) except the polydisperse 1:30 bed, which fails at 100 disks
+//! (docs/stability.md); the resting scenes, the API edges and θc = 90° pass without any
+//! energy excess. Before the position projection and the frictionless closing step, θc = 0,
+//! μ_r → 0 and μ_r huge, dt × 3, v_max × 10 and the bed at y = 1e6 d failed at 100 disks.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -74,6 +77,11 @@ fn tiny_stress_run_gives_a_row_per_case() {
             continue;
         }
         assert_eq!(row[c("finite")], "true", "{case}");
+        // Every pass condition (finite, overlaps <= 1e-3 d per step and <= 1e-5 d at the
+        // end, the case's own check) holds on this tiny configuration.
+        if case != "poly30" {
+            assert!(status.starts_with("pass"), "{case}: {row:?}");
+        }
         for n in ["penetration_transient", "penetration_final", "wall_s"] {
             let v: f64 = row[c(n)].parse().unwrap();
             assert!(v.is_finite() && v >= 0.0, "{case}: {n} = {v}");

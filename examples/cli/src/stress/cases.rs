@@ -334,10 +334,12 @@ impl Checked {
 ///
 /// The contact capacity starts at 3 N + 64 (the kernel's "safe" monodisperse rule); a step
 /// refused for capacity (`Error::CapacityExceeded`, with `contacts_needed`) restarts the run
-/// with twice the needed capacity, and the note says so.
+/// with twice the needed capacity, up to [`CAPACITY_RETRIES`] times, and the note says so
+/// (the refusal itself is the kernel's clear error; the case is about the dynamics).
 fn deposition(def: &BedDef, cd: &CdDef, n: usize, note: impl Fn(&Cd) -> String) -> Outcome {
     let mut cap = None;
     let mut retry = String::new();
+    let mut retries = 0;
     loop {
         let c = match Cd::new(def, cd, n, 0, cap) {
             Ok(c) => c,
@@ -347,18 +349,22 @@ fn deposition(def: &BedDef, cd: &CdDef, n: usize, note: impl Fn(&Cd) -> String) 
         let mut k = Checked::new(c);
         let e = k.deposit(n).err();
         let need = k.c.state().contacts_needed();
-        if e == Some(Error::CapacityExceeded) && need > have && cap.is_none() {
-            retry = format!(
+        if e == Some(Error::CapacityExceeded) && need > have && retries < CAPACITY_RETRIES {
+            retry += &format!(
                 "; contact capacity {have} refused ({need} needed), rerun with {}",
                 2 * need
             );
             cap = Some(2 * need);
+            retries += 1;
             continue;
         }
         let s = note(&k.c) + &retry;
         return k.finish(e, true, s);
     }
 }
+
+/// Reruns of a deposition refused for contact capacity, each with twice the needed capacity.
+const CAPACITY_RETRIES: u32 = 4;
 
 fn rho_note(c: &Cd) -> String {
     let md = granbed::MetricsDef {

@@ -25,11 +25,16 @@ use crate::error::CliError;
 use clap::Parser;
 use std::path::PathBuf;
 
-/// Largest transient overlap accepted (d): a tenth of a diameter, the largest displacement
-/// v_max Δt of one step with the defaults (0.09 d) plus margin; `docs/cd.md` §10 reports
-/// transients up to ~0.1 d in unconverged runs.
-pub const PEN_TRANSIENT: f64 = 0.1;
-/// Largest overlap of a settled, final packing accepted (d), `docs/cd.md` §10.
+/// Largest transient (end-of-step) overlap accepted (d): the contact-dynamics issue's bound
+/// for hard contacts, "penetration below 1e-3 d" (issue 4), which the position projection
+/// (`CdDef::projection`, `docs/cd.md` §3 step 6) is there to keep and
+/// `kernel/tests/cd_projection.rs` asserts for depositions. (Before the projection it was
+/// 0.1 d, a tenth of a diameter: transients reached ~0.1–0.4 d in unconverged runs.)
+pub const PEN_TRANSIENT: f64 = 1e-3;
+/// Largest overlap of a settled, final packing accepted (d): ten times the touch dead zone
+/// (`CdDef::touch` = 1e-6 of r_a + r_b, i.e. 1e-6 d for two unit disks), within which the
+/// projection leaves an overlap alone; every overlap beyond it is removed at the end of each
+/// step.
 pub const PEN_FINAL: f64 = 1e-5;
 
 /// Largest growth of the mechanical energy accepted in one step, m̄ g d. The only input inside
