@@ -335,6 +335,10 @@ impl CdDef {
             check(m.is_normal() && im.is_normal() && (2.0 * im / (r * r)).is_normal())?;
         }
         let u = Units::new(self, bed);
+        // Gravity and v_max in bed units must be normal numbers: a subnormal gravity over a large
+        // diameter underflows to g = 0 and the step statistics (in units of m g) become NaN
+        // (fuzz finding F14).
+        check(u.g.is_normal() && u.vmax.is_normal())?;
         check(u.alert.is_finite() && u.alert < 4.0 * bed.max_radius() && u.mass_mean.is_normal())
     }
 }
