@@ -54,12 +54,16 @@ RUSTFLAGS="$FUZZ_FLAGS" cargo +nightly build -q --manifest-path fuzz/Cargo.toml 
 BIN="fuzz/target/$TRIPLE/release"
 
 step "fuzz targets: ${GB_FUZZ_SECONDS:-12} s each from the committed corpus"
+# A fixed libFuzzer seed (GB_FUZZ_SEED, default 1): the bounded run explores the same inputs on
+# every CI machine (a faster one goes further along the same sequence), so a CI verdict can be
+# reproduced; new ground is covered by the long runs by hand (docs/reliability.md), with
+# random seeds. Random seeds here found F14 and F15 on two consecutive CI runs.
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 for t in defs sequence snapshot cd cd_abi; do
   mkdir -p "$WORK/corpus/$t" "$WORK/artifacts/$t"
   cp fuzz/corpus/$t/* "$WORK/corpus/$t/"
-  if ! ASAN_OPTIONS=detect_odr_violation=0 "$BIN/$t" -max_total_time="${GB_FUZZ_SECONDS:-12}" -timeout=20 -rss_limit_mb=2048 \
+  if ! ASAN_OPTIONS=detect_odr_violation=0 "$BIN/$t" -seed="${GB_FUZZ_SEED:-1}" -max_total_time="${GB_FUZZ_SECONDS:-12}" -timeout=20 -rss_limit_mb=2048 \
       -artifact_prefix="$WORK/artifacts/$t/" -print_final_stats=1 "$WORK/corpus/$t" \
       > "$WORK/$t.log" 2>&1; then
     tail -n 60 "$WORK/$t.log"

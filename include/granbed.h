@@ -636,7 +636,7 @@ typedef struct GbCdDef {
      */
     double settle_speed;
     /**
-     * Settling: gap under a released disk, diameters (default 0.01; >= 0).
+     * Settling: gap under a released disk, diameters (default 0.01; in [0, 1000]).
      */
     double release_gap;
     /**

@@ -101,7 +101,7 @@ pub struct GbCdDef {
     pub relaxation: f64,
     /// Settling: speed threshold as a fraction of v_max (default 0.01; in (0, 1]).
     pub settle_speed: f64,
-    /// Settling: gap under a released disk, diameters (default 0.01; >= 0).
+    /// Settling: gap under a released disk, diameters (default 0.01; in [0, 1000]).
     pub release_gap: f64,
     /// Rolling radius, a `GbRollingRadius` value (default `GB_ROLLING_RADIUS_CANDIDATE`).
     pub rolling_radius: u32,

@@ -257,7 +257,7 @@ impl<'a> GridRef<'a> {
         let row_lo = dims.row(y_floor);
         let mut row = dims.row(top_y.min(y_cap));
         while row >= row_lo {
-            if *best >= (row + 1) as f64 * dims.cell + reach {
+            if *best >= (row as f64 + 1.0) * dims.cell + reach {
                 break;
             }
             for &col in cols.iter() {

@@ -68,6 +68,12 @@ pub const RELAXATION_MIN: f64 = 0.1;
 /// docs/stability.md finding 9), while ω <= 1.99 behaved.
 pub const RELAXATION_MAX: f64 = 1.9;
 
+/// Largest release gap [`SettleDef::release_gap`] accepts, in diameters: far more than a
+/// deposition needs (the paper releases disks just above the bed), and small enough that every
+/// height a deposition builds stays where the grid's row arithmetic is exact (fuzz finding F15:
+/// a gap of 1.8e308 put a disk at y = f64::MAX and overflowed the row index of a column scan).
+pub const RELEASE_GAP_MAX: f64 = 1.0e3;
+
 /// Largest position-projection band [`CdDef::projection`] accepts, relative to r_a + r_b.
 pub const PROJECTION_MAX: f64 = 0.1;
 
@@ -157,7 +163,7 @@ pub struct SettleDef {
     /// Step cap of a relaxation run (default 20000 = 60 s, >= 1).
     pub relax_max_steps: u32,
     /// Gap between a released disk and the highest point of the bed below it, in diameters
-    /// (default 0.01, finite, >= 0).
+    /// (default 0.01, in [0, [`RELEASE_GAP_MAX`]] = [0, 1000]).
     pub release_gap: f64,
 }
 
@@ -325,7 +331,8 @@ impl CdDef {
         // fall through each other: fuzz finding F11).
         check(s.relaxation >= RELAXATION_MIN && s.relaxation <= RELAXATION_MAX)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
-        check(t.max_steps >= 1 && t.relax_max_steps >= 1 && t.release_gap >= 0.0)?;
+        check(t.max_steps >= 1 && t.relax_max_steps >= 1)?;
+        check((0.0..=RELEASE_GAP_MAX).contains(&t.release_gap))?;
         // Masses m = density π r² and inverse inertias 2 / (m r²) of the smallest, largest and
         // base disks must be normal numbers: a radius of 1e-200 (which `BedDef` allows) gives
         // m = 0 and infinite inverse masses, hence NaN velocities (fuzz finding F10).
@@ -465,6 +472,11 @@ mod tests {
             bad(|d| d.settle.release_gap = -1.0),
             Err(Error::InvalidArgument)
         );
+        assert_eq!(
+            bad(|d| d.settle.release_gap = f64::MAX),
+            Err(Error::InvalidArgument)
+        );
+        assert_eq!(bad(|d| d.settle.release_gap = RELEASE_GAP_MAX), Ok(()));
         assert_eq!(bad(|d| d.touch = -1e-9), Err(Error::InvalidArgument));
         assert_eq!(bad(|d| d.touch = 0.1), Err(Error::InvalidArgument));
         assert_eq!(bad(|d| d.touch = f64::NAN), Err(Error::NonFinite));
