@@ -340,7 +340,7 @@ typedef struct GbBedDef {
     double width;
     /**
      * Radius of the deposited disks, or the smallest radius of a polydisperse bed, in
-     * diameters (default 0.5; > 0).
+     * diameters (default 0.5; > 0, at least width / 1e6).
      */
     double radius;
     /**
@@ -349,7 +349,8 @@ typedef struct GbBedDef {
      */
     double radius_max;
     /**
-     * Radius of the fixed base disks, in diameters (default 0.5; > 0).
+     * Radius of the fixed base disks, in diameters (default 0.5; > 0; with a base row at
+     * least width / 1e6).
      */
     double base_radius;
     /**

@@ -48,12 +48,13 @@ pub struct GbBedDef {
     /// at most 1e7; with a base row, a whole number of base diameters.
     pub width: f64,
     /// Radius of the deposited disks, or the smallest radius of a polydisperse bed, in
-    /// diameters (default 0.5; > 0).
+    /// diameters (default 0.5; > 0, at least width / 1e6).
     pub radius: f64,
     /// Largest radius of a polydisperse bed: radii are uniform in [radius, radius_max]
     /// (default 0.5 = monodisperse; >= radius).
     pub radius_max: f64,
-    /// Radius of the fixed base disks, in diameters (default 0.5; > 0).
+    /// Radius of the fixed base disks, in diameters (default 0.5; > 0; with a base row at
+    /// least width / 1e6).
     pub base_radius: f64,
     /// Critical angle theta_c, degrees, in [0, 90] (default 30). A disk whose contact direction
     /// is within theta_c of the vertical sticks.

@@ -297,6 +297,8 @@ fn f6_forged_snapshot_with_a_sky_high_disk_is_refused() {
 /// Fuzz finding F7: deposited radii of 1e-227 made `gb_bed_measure` take width / d_mean x
 /// samples_per_d ~ 1e228 envelope samples (an endless loop). More than 2^22 samples is now
 /// refused with GB_STATUS_INVALID_ARGUMENT; the contact list, which does not sample, still works.
+/// Since F16 such radii are refused by the definition already (below width / 1e6); the
+/// sample limit is checked here on the smallest radii a width-32 bed accepts.
 #[test]
 fn f7_measure_refuses_an_endless_envelope() {
     use granbed_ffi::bed::*;
@@ -306,6 +308,12 @@ fn f7_measure_refuses_an_endless_envelope() {
     let mut d = gb_bed_def_default();
     d.radius = f64::MIN_POSITIVE;
     d.radius_max = 1e-227;
+    let mut bytes = 0;
+    // Safety: live locals.
+    let r = unsafe { gb_bed_size(&d, 42, &mut bytes) };
+    assert_eq!(r, GbStatus::InvalidRadius);
+    d.radius = 32.0 / 1e6;
+    d.radius_max = 2.0 * d.radius;
     let (_m, b) = granbed_fuzz::init(&d, 32 + 10).unwrap();
     // Safety: live bed and locals throughout.
     unsafe {
@@ -498,20 +506,31 @@ fn f10_cd_disks_have_finite_masses() {
             .all(|d| d.x.is_finite() && d.y.is_finite())
     );
     assert_eq!(kernel::validate::check_cd(&v), Ok(()));
-    // Beds whose disks have no finite mass are refused as CD beds.
+    // Beds whose disks have no finite mass are refused as CD beds. Since F16 the bed
+    // definition refuses such radii itself (a width of 1e200 radii cannot be resolved), and
+    // the CD definition with it; a density whose masses underflow is refused by the CD
+    // definition's own mass check.
     for r in [1e-200, 1e-160] {
         let tiny = BedDef {
             radius: r,
             radius_max: r,
             ..BedDef::default()
         };
-        assert_eq!(tiny.validate(), Ok(()));
+        assert_eq!(tiny.validate(), Err(Error::InvalidRadius));
         assert_eq!(
             CdDef::default().validate(&tiny),
-            Err(Error::InvalidArgument),
+            Err(Error::InvalidRadius),
             "r {r}"
         );
     }
+    let light = CdDef {
+        density: 1e-320,
+        ..CdDef::default()
+    };
+    assert_eq!(
+        light.validate(&BedDef::default()),
+        Err(Error::InvalidArgument)
+    );
 }
 
 /// Fuzz finding F11 (`cd` target, second run): `SolverDef::relaxation` accepted any ω in

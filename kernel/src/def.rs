@@ -33,13 +33,14 @@ pub struct BedDef {
     /// with a base row, a whole number of base diameters).
     pub width: f64,
     /// Radius of the deposited disks, or the smallest radius of a polydisperse bed
-    /// (default 0.5, > 0).
+    /// (default 0.5, > 0, at least `width` / [`MAX_WIDTH_IN_RADII`]).
     pub radius: f64,
     /// Largest radius of a polydisperse bed: radii are drawn uniformly in
     /// [`radius`, `radius_max`] from the radius stream (default 0.5 = monodisperse; the
     /// radius stream is then never drawn).
     pub radius_max: f64,
-    /// Radius of the fixed base disks (default 0.5).
+    /// Radius of the fixed base disks (default 0.5; with a base row at least `width` /
+    /// [`MAX_WIDTH_IN_RADII`]).
     pub base_radius: f64,
     /// Critical angle theta_c in degrees, in [0, 90] (default 30). A disk whose contact
     /// direction satisfies |theta| < theta_c sticks (strict test).
@@ -74,6 +75,16 @@ impl Default for BedDef {
 /// Largest width accepted, in diameters (keeps cell indices far from `u32` overflow).
 pub const MAX_WIDTH: f64 = 1.0e7;
 
+/// Largest width accepted, in units of the smallest radius of the bed (deposited, or base with
+/// a base row). A coordinate x is stored to within half an ulp, about 1.1e-16 x, so a disk's
+/// distance to a neighbour at coordinates up to L carries an error up to about 1.6e-16 L; the
+/// overlap tolerance is `validate::OVERLAP_TOL` (1e-9) of a radii sum, at least 2e-9 r_min.
+/// At L = 1e6 r_min the round-off is 1/12 of the tolerance. Smaller disks could not be placed
+/// without overlaps the representation itself creates (fuzz finding F16: radius 2e-308 on a
+/// base row of radius 0.5 broke the overlap invariant in CA deposition). The same margin
+/// holds for heights up to 1e6 r_min.
+pub const MAX_WIDTH_IN_RADII: f64 = 1.0e6;
+
 impl BedDef {
     /// Checks every field; `Ok` means a bed can be built from this definition.
     pub fn validate(&self) -> Result<(), Error> {
@@ -91,6 +102,13 @@ impl BedDef {
             return Err(Error::ThetaOutOfRange);
         }
         if self.radius <= 0.0 || self.radius_max < self.radius || self.base_radius <= 0.0 {
+            return Err(Error::InvalidRadius);
+        }
+        let r_min = match self.bottom {
+            Bottom::BaseRow => self.radius.min(self.base_radius),
+            Bottom::Floor => self.radius,
+        };
+        if self.width > MAX_WIDTH_IN_RADII * r_min {
             return Err(Error::InvalidRadius);
         }
         let dmax = 2.0 * self.max_radius();
@@ -173,6 +191,27 @@ mod tests {
                 d.width = 32.5
             }),
             Ok(())
+        );
+        // Fuzz finding F16: disks too small for the width to resolve (docs/reliability.md).
+        assert_eq!(
+            bad(|d| {
+                d.radius = 2.2250738585072014e-308;
+                d.radius_max = 5.7e-305;
+            }),
+            Err(Error::InvalidRadius)
+        );
+        assert_eq!(bad(|d| d.radius = 32.0 / MAX_WIDTH_IN_RADII), Ok(()));
+        assert_eq!(
+            bad(|d| d.radius = 0.99 * 32.0 / MAX_WIDTH_IN_RADII),
+            Err(Error::InvalidRadius)
+        );
+        // With a base row its radius counts; with a floor it does not exist.
+        assert_eq!(
+            bad(|d| {
+                d.width = 3.2e6;
+                d.base_radius = 1e-6;
+            }),
+            Err(Error::InvalidRadius)
         );
     }
 }
