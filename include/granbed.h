@@ -102,7 +102,8 @@ enum GbStatus
      */
     GB_STATUS_THETA_OUT_OF_RANGE = 101,
     /**
-     * A radius is zero or negative, or `radius_max < radius` (kernel `Error::InvalidRadius`).
+     * A radius is zero or negative, `radius_max < radius`, or the smallest radius is below
+     * width / 1e6 (kernel `Error::InvalidRadius`).
      */
     GB_STATUS_INVALID_RADIUS = 102,
     /**

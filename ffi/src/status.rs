@@ -48,7 +48,8 @@ pub enum GbStatus {
     NonFinite = 100,
     /// The critical angle is outside [0, 90] degrees (kernel `Error::ThetaOutOfRange`).
     ThetaOutOfRange = 101,
-    /// A radius is zero or negative, or `radius_max < radius` (kernel `Error::InvalidRadius`).
+    /// A radius is zero or negative, `radius_max < radius`, or the smallest radius is below
+    /// width / 1e6 (kernel `Error::InvalidRadius`).
     InvalidRadius = 102,
     /// The bed is narrower than two of its largest diameters (kernel `Error::WidthTooSmall`).
     WidthTooSmall = 103,
@@ -144,7 +145,7 @@ impl GbStatus {
             }
             GbStatus::NonFinite => c"a parameter is NaN or infinite",
             GbStatus::ThetaOutOfRange => c"critical angle outside [0, 90] degrees",
-            GbStatus::InvalidRadius => c"radius must be positive and radius_max >= radius",
+            GbStatus::InvalidRadius => c"radius must be positive, radius_max >= radius, and the smallest radius at least width / 1e6",
             GbStatus::WidthTooSmall => c"width must be at least two of the largest diameters",
             GbStatus::WidthNotMultiple => c"width must be a whole number of base diameters",
             GbStatus::InvalidArgument => c"a parameter is outside its documented range",

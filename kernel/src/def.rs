@@ -104,19 +104,19 @@ impl BedDef {
         if self.radius <= 0.0 || self.radius_max < self.radius || self.base_radius <= 0.0 {
             return Err(Error::InvalidRadius);
         }
-        let r_min = match self.bottom {
-            Bottom::BaseRow => self.radius.min(self.base_radius),
-            Bottom::Floor => self.radius,
-        };
-        if self.width > MAX_WIDTH_IN_RADII * r_min {
-            return Err(Error::InvalidRadius);
-        }
         let dmax = 2.0 * self.max_radius();
         if self.width < 2.0 * dmax {
             return Err(Error::WidthTooSmall);
         }
         if self.width > MAX_WIDTH || dmax < self.width * 1e-9 {
             return Err(Error::InvalidArgument);
+        }
+        let r_min = match self.bottom {
+            Bottom::BaseRow => self.radius.min(self.base_radius),
+            Bottom::Floor => self.radius,
+        };
+        if self.width > MAX_WIDTH_IN_RADII * r_min {
+            return Err(Error::InvalidRadius);
         }
         if self.bottom == Bottom::BaseRow {
             // Within half the overlap tolerance of one base diameter (validate::OVERLAP_TOL):

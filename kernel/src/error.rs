@@ -14,7 +14,8 @@ pub enum Error {
     NonFinite,
     /// The critical angle is outside the closed range [0, 90] degrees.
     ThetaOutOfRange,
-    /// A radius is zero or negative, or `radius_max < radius`.
+    /// A radius is zero or negative, `radius_max < radius`, or the smallest radius is below
+    /// `width / def::MAX_WIDTH_IN_RADII`.
     InvalidRadius,
     /// The bed is narrower than two of its largest diameters.
     WidthTooSmall,
@@ -65,7 +66,9 @@ impl Error {
         match self {
             Error::NonFinite => "a parameter is NaN or infinite",
             Error::ThetaOutOfRange => "critical angle outside [0, 90] degrees",
-            Error::InvalidRadius => "radius must be positive and radius_max >= radius",
+            Error::InvalidRadius => {
+                "radius must be positive, radius_max >= radius, and the smallest radius at least width / 1e6"
+            }
             Error::WidthTooSmall => "width must be at least two of the largest diameters",
             Error::WidthNotMultiple => "width must be a whole number of base diameters",
             Error::InvalidArgument => "a parameter is outside its documented range",
