@@ -702,7 +702,7 @@ typedef struct GbCdDef {
      */
     double projection;
     /**
-     * Solver: most sweeps of the position projection per step (default 20; >= 1).
+     * Solver: most sweeps of the position projection per step (default 200; >= 1).
      */
     uint32_t projection_sweeps;
     /**

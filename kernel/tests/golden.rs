@@ -175,8 +175,8 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 /// the test prints the new constant, ready to paste (the commit says why).
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
-    hash: 0xA423_3FB7_C840_BAAF,
-    snapshot_fnv: 0xA3BC_B675_792F_26B8,
+    hash: 0xA538_CCCD_30B5_8F49,
+    snapshot_fnv: 0xC994_FE10_DF73_FED2,
 };
 
 /// Pinned values of the golden CD scene.
