@@ -28,7 +28,7 @@
 use crate::Input;
 use kernel::cd::snapshot as cds;
 use kernel::cd::{
-    Body, CdContact, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, SweepOrder,
+    Body, CdContact, ClosingLaw, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, SweepOrder,
 };
 use kernel::{
     BedDef, BedMut, BedRef, BedState, Bottom, CdDef, CdLayout, CdMut, CdRef, CdState, Disk, Error,
@@ -194,7 +194,7 @@ fn u32_field(inp: &mut Input<'_>) -> u32 {
 fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
     let n = inp.u8() % 9;
     for _ in 0..n {
-        let which = inp.u8() % 26;
+        let which = inp.u8() % 31;
         match which {
             0 => d.diameter_m = inp.f64(),
             1 => d.gravity = inp.f64(),
@@ -234,6 +234,11 @@ fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
                     SweepOrder::Shuffled,
                 ][(inp.u8() % 3) as usize]
             }
+            25 => d.solver.krylov_growth = u32_field(inp),
+            26 => d.projection = inp.f64(),
+            27 => d.solver.projection_sweeps = u32_field(inp),
+            28 => d.closing = [ClosingLaw::Frictionless, ClosingLaw::Full][(inp.u8() % 2) as usize],
+            29 => d.touch = inp.f64(),
             _ => {
                 // Paper-like variations that stay valid: theta 1, mu_s finite.
                 d.theta = 1.0;
@@ -249,6 +254,7 @@ fn bounded(mut d: CdDef) -> CdDef {
     s.max_sweeps = s.max_sweeps.min(300);
     s.cold_max_sweeps = s.cold_max_sweeps.min(2000);
     s.krylov = s.krylov.min(100);
+    s.projection_sweeps = s.projection_sweeps.min(1000);
     let t: &mut SettleDef = &mut d.settle;
     t.steps = t.steps.min(20);
     t.max_steps = t.max_steps.min(200);

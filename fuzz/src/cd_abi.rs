@@ -97,7 +97,7 @@ fn u32_field(inp: &mut Input<'_>) -> u32 {
 /// Sets up to eight fields of `c` to fuzzed values.
 fn fuzz_cd_def(inp: &mut Input<'_>, c: &mut GbCdDef) {
     for _ in 0..inp.u8() % 9 {
-        match inp.u8() % 30 {
+        match inp.u8() % 32 {
             0 => c.diameter_m = inp.f64(),
             1 => c.gravity = inp.f64(),
             2 => c.dt = inp.f64(),
@@ -126,6 +126,9 @@ fn fuzz_cd_def(inp: &mut Input<'_>, c: &mut GbCdDef) {
             25 => c.rolling_radius = u32_field(inp) % 5,
             26 => c.order = u32_field(inp) % 4,
             27 => c.cookie = inp.u32(),
+            28 => c.projection = inp.f64(),
+            29 => c.projection_sweeps = u32_field(inp),
+            30 => c.closing = u32_field(inp) % 3,
             _ => {
                 // Paper-like variations that stay valid.
                 c.theta = 1.0;
@@ -148,6 +151,7 @@ pub fn bounded(mut c: GbCdDef) -> GbCdDef {
     c.max_sweeps = c.max_sweeps.clamp(MIN_SWEEPS, 300);
     c.cold_max_sweeps = c.cold_max_sweeps.clamp(MIN_SWEEPS, 2000);
     c.krylov = c.krylov.min(100);
+    c.projection_sweeps = c.projection_sweeps.min(1000);
     c.settle_steps = c.settle_steps.min(20);
     c.settle_max_steps = c.settle_max_steps.min(200);
     c.relax_max_steps = c.relax_max_steps.min(200);

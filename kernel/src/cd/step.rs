@@ -861,9 +861,10 @@ impl<'a> CdMut<'a> {
     fn project(&mut self, n: usize) {
         let u = self.st.u;
         let width = self.bed.st.def.width;
-        let cap = self.st.def.solver.projection_sweeps;
+        let cap = u64::from(self.st.def.solver.projection_sweeps);
         // Closing and overlap sweeps first; then, if they did not settle, sweeps that only
-        // remove overlaps, so that non-penetration has the last word.
+        // remove overlaps, so that non-penetration has the last word. (In u64: 2 cap
+        // overflowed u32 for a cap near u32::MAX, fuzz finding F17.)
         for sweep in 0..2 * cap {
             let close = sweep < cap;
             let mut moved = false;
