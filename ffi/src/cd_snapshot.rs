@@ -148,17 +148,9 @@ mod imp {
             let (b, span) = unsafe { view(bed) }?;
             span.disjoint(buf.cast_const(), len)?;
             span.disjoint(out.cast_const(), 1)?;
-            let need = cds::size(&b);
-            if len < need {
-                return Err(GbStatus::BufferTooSmall);
-            }
-            // Safety: `buf` is non-NULL here (len >= need > 0) and points to `len >= need`
-            // writable bytes outside the bed (checks and contract); zeroing initialises them
-            // before the slice is formed.
-            let dst = unsafe {
-                core::ptr::write_bytes(buf, 0, need);
-                core::slice::from_raw_parts_mut(buf, need)
-            };
+            // Safety: `buf` passed `ptr::buffer` and lies outside the bed (checks above); its
+            // `len` bytes are writable (contract).
+            let dst = unsafe { ptr::zeroed_prefix(buf, len, cds::size(&b))? };
             let n = cds::save(&b, dst)?;
             // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
             unsafe { out.write(n) };

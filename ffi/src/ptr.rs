@@ -54,6 +54,32 @@ pub(crate) fn buffer<T>(p: *mut T, cap: usize) -> Result<(), GbStatus> {
     Ok(())
 }
 
+/// The first `need` bytes of the caller's output buffer `(buf, len)`, zeroed, as a slice for
+/// a writer that fills them (the snapshot `save` functions); `BufferTooSmall` when `len <
+/// need`. Zeroing makes the bytes initialised before the slice is formed.
+///
+/// # Safety
+/// `buf` must have passed [`buffer`] with `len`, point to `len` writable bytes, and overlap
+/// no memory borrowed for `'a` (the callers check it lies outside the bed).
+pub(crate) unsafe fn zeroed_prefix<'a>(
+    buf: *mut u8,
+    len: usize,
+    need: usize,
+) -> Result<&'a mut [u8], GbStatus> {
+    if len < need {
+        return Err(GbStatus::BufferTooSmall);
+    }
+    if need == 0 {
+        return Ok(&mut []);
+    }
+    // Safety: `need > 0`, so `len > 0` and `buf` is non-NULL (`buffer`); it points to
+    // `len >= need` writable bytes that nothing else borrows (contract).
+    Ok(unsafe {
+        core::ptr::write_bytes(buf, 0, need);
+        core::slice::from_raw_parts_mut(buf, need)
+    })
+}
+
 /// `Ok(())` as `GB_STATUS_OK`, an error as itself.
 pub(crate) fn status(r: Result<(), GbStatus>) -> GbStatus {
     match r {

@@ -200,17 +200,9 @@ pub unsafe extern "C" fn gb_bed_snapshot_save(
         let (b, span) = unsafe { view_ca(bed) }?;
         span.disjoint(buf.cast_const(), len)?;
         span.disjoint(out.cast_const(), 1)?;
-        let need = k::size(&b)?;
-        if len < need {
-            return Err(GbStatus::BufferTooSmall);
-        }
-        // Safety: `buf` is non-NULL here (len >= need > 0), points to `len >= need` writable
-        // bytes outside the bed (checks and contract). Zeroing makes them initialised before
-        // the slice is formed.
-        let dst = unsafe {
-            core::ptr::write_bytes(buf, 0, need);
-            core::slice::from_raw_parts_mut(buf, need)
-        };
+        // Safety: `buf` passed `ptr::buffer` and lies outside the bed (checks above); its
+        // `len` bytes are writable (contract).
+        let dst = unsafe { ptr::zeroed_prefix(buf, len, k::size(&b)?)? };
         let n = k::save(&b, dst)?;
         // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
         unsafe { out.write(n) };
