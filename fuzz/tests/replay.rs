@@ -603,6 +603,25 @@ fn f12_coarse_step_overlap_is_fixed() {
     granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
 }
 
+/// Fuzz finding F19 (`cd` target, session 4, a random-seed run, 1 621 executions), **open**:
+/// the harness places a disk with `add_disk` half a diameter into two base disks (the kernel
+/// does not check overlaps there, so that hand-built scenes can start overlapped); the next
+/// step's position projection removes the overlap in one step, moving disks by far more than
+/// the per-step travel that `validate::check_cd` assumes when it requires every pair within
+/// `alert - travel` to be in the contact list, and `check_cd` reports `Invariant(Contacts)`.
+/// The missing pair carried no impulse (it was not detected at the start of the step), so the
+/// forces read back are right; the invariant's bound is what is wrong for such moves.
+/// Candidate fixes (docs/reliability.md, F19): bound the projection's move per step by the
+/// contact margin (deep overlaps then go out over several steps, as with the push-out), or
+/// refuse an `add_disk` that overlaps beyond that margin. Input: `fuzz/known/cd/`.
+#[test]
+#[ignore = "open finding F19 (docs/reliability.md)"]
+fn f19_deep_placed_overlap_keeps_the_contact_list_consistent() {
+    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("known/cd/f19-projection-move-beyond-contact-margin");
+    granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
+}
+
 /// Fuzz finding F13 (`cd_abi` target, second run, 1 865 executions), **fixed**: a valid
 /// definition with `max_sweeps = 1` (`SolverDef::validate` takes any count from 1) relaxing a
 /// 24-disk CA packing (walls, floor, radii 0.35-0.6, theta_c 25, seed 59) left overlaps beyond

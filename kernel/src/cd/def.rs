@@ -350,6 +350,18 @@ impl CdDef {
         // diameter underflows to g = 0 and the step statistics (in units of m g) become NaN
         // (fuzz finding F14).
         check(u.g.is_normal() && u.vmax.is_normal())?;
+        // So must the velocity gained, the distance travelled and the impulse of a mean disk's
+        // weight in one step, and the reciprocal of the step: a subnormal Δt of 1.7e-320 s
+        // passed the checks above and the contact-force readers (impulse / Δt) returned
+        // infinite forces (fuzz finding F18).
+        let gh = u.g * u.h;
+        check(
+            u.h.is_normal()
+                && (1.0 / u.h).is_normal()
+                && gh.is_normal()
+                && (u.vmax * u.h).is_normal()
+                && (u.mass_mean * gh).is_normal(),
+        )?;
         check(u.alert.is_finite() && u.alert < 4.0 * bed.max_radius() && u.mass_mean.is_normal())
     }
 }
@@ -482,6 +494,9 @@ mod tests {
         );
         assert_eq!(bad(|d| d.settle.release_gap = RELEASE_GAP_MAX), Ok(()));
         assert_eq!(bad(|d| d.touch = -1e-9), Err(Error::InvalidArgument));
+        // Fuzz finding F18: a subnormal time step.
+        assert_eq!(bad(|d| d.dt = 1.6606e-320), Err(Error::InvalidArgument));
+        assert_eq!(bad(|d| d.dt = 1e-9), Ok(()));
         assert_eq!(bad(|d| d.touch = 0.1), Err(Error::InvalidArgument));
         assert_eq!(bad(|d| d.touch = f64::NAN), Err(Error::NonFinite));
         assert_eq!(bad(|d| d.touch = 1e-4), Ok(()));
