@@ -40,6 +40,8 @@ pub struct DepResult {
     pub a: f64,
     /// Wall seconds.
     pub wall_s: f64,
+    /// CPU seconds of the depositing thread (NaN where not measurable).
+    pub cpu_s: f64,
     /// Steps.
     pub steps: u64,
     /// Sweeps.
@@ -84,21 +86,73 @@ pub fn deposit(
         seed,
         ..BedDef::default()
     };
-    let mut c = Cd::new(&def, cd, n, 0, None).map_err(|e| kerr("CD bed", e))?;
+    // Contact capacity: the paper driver's 3 × capacity + 64 suits the default alert distance
+    // (0.29 d); a larger Δt (2 Δt: alert 1.1 d) keeps many more pairs within the alert
+    // distance, and the run was refused for capacity. Scale it by the ratio of the squared
+    // contact ranges, and rerun a refused deposition with twice the needed capacity (the
+    // capacity does not change the trajectory).
+    let c = Cd::new(&def, cd, n, 0, None).map_err(|e| kerr("CD bed", e))?;
+    let base_alert = c.state().alert_distance();
+    let cd0 = CdDef::default();
+    let alert0 = Cd::new(&def, &cd0, 0, 0, None)
+        .map(|c0| c0.state().alert_distance())
+        .unwrap_or(base_alert);
+    let scale = ((1.0 + base_alert) / (1.0 + alert0)).powi(2);
+    let mut cap =
+        (scale > 1.0).then(|| (scale * c.state().contact_capacity() as f64).ceil() as usize);
+    for _ in 0..CAPACITY_RETRIES {
+        match deposit_once(&def, n, cd, warm, cap)? {
+            Deposited::Done(r) => return Ok(r),
+            Deposited::Refused(need) => cap = Some(2 * need),
+        }
+    }
+    Err(CliError::runtime(format!(
+        "deposition: contact capacity refused {CAPACITY_RETRIES} times"
+    )))
+}
+
+/// Reruns of a deposition refused for contact capacity.
+const CAPACITY_RETRIES: u32 = 4;
+
+enum Deposited {
+    Done(DepResult),
+    /// Refused for contact capacity, with the contacts the refused step needed.
+    Refused(usize),
+}
+
+/// Thread CPU time in seconds (Linux `/proc/thread-self/schedstat`, nanoseconds), NaN where
+/// it cannot be read: unlike the wall time, not lengthened by other processes' load.
+pub fn thread_cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+fn deposit_once(
+    def: &BedDef,
+    n: usize,
+    cd: &CdDef,
+    warm: bool,
+    cap: Option<usize>,
+) -> Result<Deposited, CliError> {
+    let mut c = Cd::new(def, cd, n, 0, cap).map_err(|e| kerr("CD bed", e))?;
+    let have = c.state().contact_capacity();
     let t = Instant::now();
+    let c0 = thread_cpu_s();
     let mut sum = granbed::cd::RunSummary::default();
-    {
+    let run: Result<(), granbed::Error> = (|| {
         let mut m = c.cd();
         if warm {
-            sum = m.deposit(n).map_err(|e| kerr("deposition", e))?;
+            sum = m.deposit(n)?;
         } else {
             let need = cd.settle.steps;
             for _ in 0..n {
-                m.release().map_err(|e| kerr("release", e))?;
+                m.release()?;
                 let mut settled = false;
                 for _ in 0..cd.settle.max_steps {
                     m.clear_warm_start();
-                    let s = m.step().map_err(|e| kerr("step", e))?;
+                    let s = m.step()?;
                     sum.add(&s);
                     if m.state().quiet_steps() >= need {
                         settled = true;
@@ -110,14 +164,23 @@ pub fn deposit(
                 }
             }
         }
+        Ok(())
+    })();
+    if let Err(e) = run {
+        let need = c.state().contacts_needed();
+        if e == granbed::Error::CapacityExceeded && need > have {
+            return Ok(Deposited::Refused(need));
+        }
+        return Err(kerr("deposition", e));
     }
     let wall_s = t.elapsed().as_secs_f64();
+    let cpu_s = thread_cpu_s() - c0;
     let md = MetricsDef {
         band: Band::Bottom70,
         ..MetricsDef::default()
     };
     let m = measure(&c.bed(), &md).map_err(|e| kerr("metrics", e))?;
-    Ok(DepResult {
+    Ok(Deposited::Done(DepResult {
         rho: if m.band_valid { m.rho } else { f64::NAN },
         z: m.z,
         a: m.anisotropy,
@@ -128,7 +191,8 @@ pub fn deposit(
         cap_hits: sum.settle_cap_hits,
         pen_max: sum.penetration_max,
         pen_final: c.overlap_max(),
-    })
+        cpu_s,
+    }))
 }
 
 #[derive(Clone, Debug)]
@@ -159,7 +223,7 @@ impl Setting {
     }
 }
 
-const RUN_COLS: [&str; 16] = [
+const RUN_COLS: [&str; 17] = [
     "theta_c",
     "kind",
     "setting",
@@ -170,6 +234,7 @@ const RUN_COLS: [&str; 16] = [
     "z",
     "a",
     "wall_s",
+    "cpu_s",
     "steps",
     "sweeps",
     "unconverged_steps",
@@ -178,7 +243,7 @@ const RUN_COLS: [&str; 16] = [
     "penetration_final",
 ];
 
-const SUM_COLS: [&str; 20] = [
+const SUM_COLS: [&str; 22] = [
     "theta_c",
     "kind",
     "setting",
@@ -186,6 +251,8 @@ const SUM_COLS: [&str; 20] = [
     "dt_factor",
     "runs",
     "wall_s_mean",
+    "cpu_s_mean",
+    "sweeps_mean",
     "rho_mean",
     "rho_sd",
     "rho_se",
@@ -290,6 +357,7 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
             f(r.z),
             f(r.a),
             f(r.wall_s),
+            f(r.cpu_s),
             r.steps.to_string(),
             r.sweeps.to_string(),
             r.unconverged.to_string(),
@@ -329,7 +397,16 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
             let (rm, sd, se) = col(&|r| r.rho, v);
             let (zm, zsd, zse2) = col(&|r| r.z, v);
             let (am, _, _) = col(&|r| r.a, v);
-            let (tm, _, _) = col(&|r| r.wall_s, v);
+            let (wm, _, _) = col(&|r| r.wall_s, v);
+            let (cm, _, _) = col(&|r| r.cpu_s, v);
+            let (swm, _, _) = col(&|r| r.sweeps as f64, v);
+            // The plots' time: CPU time of the depositing thread (load-independent) where
+            // it was measured, else wall time.
+            let tm = if v.iter().all(|r| r.cpu_s.is_finite()) {
+                cm
+            } else {
+                wm
+            };
             let (um, _, _) = col(&|r| r.unconverged as f64, v);
             let pm = v.iter().map(|r| r.pen_max).fold(0.0, f64::max);
             let (dr, drse) = ((rm - rr).abs(), (se * se + rse * rse).sqrt());
@@ -343,7 +420,9 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
                 f(s.tol),
                 f(s.dtf),
                 v.len().to_string(),
-                f(tm),
+                f(wm),
+                f(cm),
+                f(swm),
                 f(rm),
                 f(sd),
                 f(se),
@@ -427,7 +506,7 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
             "deposition_rho_time",
             &loglog_svg(
                 &format!("CD deposition: |⟨ρ⟩ − ⟨ρ_ref⟩| against run time ({sub})"),
-                "mean wall time of one deposition (s)",
+                "mean CPU time of one deposition (s)",
                 "|⟨ρ⟩ − ⟨ρ_ref⟩|",
                 &rho_curves,
             )?,
@@ -437,7 +516,7 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
             "deposition_z_time",
             &loglog_svg(
                 &format!("CD deposition: |⟨z⟩ − ⟨z_ref⟩| against run time ({sub})"),
-                "mean wall time of one deposition (s)",
+                "mean CPU time of one deposition (s)",
                 "|⟨z⟩ − ⟨z_ref⟩|",
                 &z_curves,
             )?,
@@ -454,11 +533,44 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
                     "Solver variants, CD deposition θc {}° ({} disks, {} seeds)",
                     a.angles[0], a.dep_disks, a.seeds
                 ),
-                "mean wall time of one deposition (s)",
+                "mean CPU time of one deposition (s)",
                 "|⟨ρ⟩ − ⟨ρ_ref⟩|",
                 &var_curves,
             )?,
         )?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// At 2 Δt (alert 1.1 d) the paper driver's contact capacity 3 × capacity + 64 is refused
+    /// within a 40-disk deposition (the study stopped with "disk capacity exhausted"); the
+    /// study's capacity rule deposits it, with the same bed as an ample capacity.
+    #[test]
+    fn two_dt_deposition_is_not_refused_for_contact_capacity() {
+        let cd = cd_for(1e-6, 2.0);
+        let def = BedDef {
+            width: 8.0,
+            theta_c_deg: 30.0,
+            seed: 1,
+            ..BedDef::default()
+        };
+        let old = deposit_once(&def, 40, &cd, true, None).unwrap();
+        assert!(
+            matches!(old, Deposited::Refused(_)),
+            "3N + 64 contacts suffice: the test no longer shows the bug"
+        );
+        let r = deposit(40, 8.0, 30.0, 1, &cd, true).unwrap();
+        let Deposited::Done(ample) = deposit_once(&def, 40, &cd, true, Some(40_000)).unwrap()
+        else {
+            panic!("refused with 40 000 contacts");
+        };
+        assert_eq!(r.rho.to_bits(), ample.rho.to_bits());
+        assert_eq!(r.z.to_bits(), ample.z.to_bits());
+        assert_eq!(r.sweeps, ample.sweeps);
+        assert!(r.cpu_s.is_finite() && r.cpu_s >= 0.0);
+    }
 }
