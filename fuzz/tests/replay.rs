@@ -617,9 +617,47 @@ fn f12_coarse_step_overlap_is_fixed() {
 #[test]
 #[ignore = "open finding F19 (docs/reliability.md)"]
 fn f19_deep_placed_overlap_keeps_the_contact_list_consistent() {
-    let p = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("known/cd/f19-projection-move-beyond-contact-margin");
-    granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
+    use kernel::cd::{Body, CdContact, Slot};
+    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk};
+    // The scene of the saved input (`fuzz/known/cd/`), without the harness: the default
+    // width-8 bed of seed 7, one CA disk, d = 1 cm, and a disk placed at (0, 0), half a
+    // diameter into base disks 0 and 7.
+    let def = BedDef {
+        width: 8.0,
+        seed: 7,
+        ..BedDef::default()
+    };
+    let cd = CdDef {
+        diameter_m: 0.01,
+        ..CdDef::default()
+    };
+    let cap = def.base_count() + 4;
+    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
+    let mut st = BedState::new(&def, &layout.bed).unwrap();
+    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
+    let mut grid = vec![0u32; layout.bed.grid_words];
+    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
+    let mut bodies = vec![Body::ZERO; cap];
+    let mut contacts = vec![CdContact::ZERO; layout.contacts];
+    let mut slots = vec![Slot::ZERO; layout.contacts];
+    let mut bed =
+        BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
+    bed.deposit(1).unwrap();
+    let mut c = CdMut::init(
+        bed,
+        &mut cst,
+        &mut bodies,
+        &mut contacts,
+        &mut slots,
+        &cd,
+        &layout,
+    )
+    .unwrap();
+    c.add_disk(0.0, 0.0, 0.5, false).unwrap();
+    for k in 0..5 {
+        assert!(c.step().is_ok(), "step {k}");
+        assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()), "step {k}");
+    }
 }
 
 /// Fuzz finding F13 (`cd_abi` target, second run, 1 865 executions), **fixed**: a valid
