@@ -35,9 +35,10 @@ use kernel::{
     Invariant, Lateral,
 };
 
-/// Caller-owned storage of one CD bed.
+/// Caller-owned storage of one CD bed (also used by the finding tests of
+/// `fuzz/tests/replay.rs`).
 #[derive(Clone)]
-struct Store {
+pub struct Store {
     st: BedState,
     disks: Vec<Disk>,
     next: Vec<u32>,
@@ -50,7 +51,9 @@ struct Store {
 }
 
 impl Store {
-    fn new(def: &BedDef, cd: &CdDef, layout: &CdLayout, ca: usize) -> Result<Store, Error> {
+    /// The bed of `def` in `layout`, `ca` disks deposited by the CA model (none when they do
+    /// not fit), made a CD bed of `cd`.
+    pub fn new(def: &BedDef, cd: &CdDef, layout: &CdLayout, ca: usize) -> Result<Store, Error> {
         let mut st = BedState::new(def, &layout.bed)?;
         let cap = layout.bed.capacity;
         let mut disks = vec![Disk::ZERO; cap];
@@ -89,7 +92,8 @@ impl Store {
             layout: *layout,
         })
     }
-    fn cd(&mut self) -> CdMut<'_> {
+    /// The CD bed, attached.
+    pub fn cd(&mut self) -> CdMut<'_> {
         let bed = BedMut::attach(
             &mut self.st,
             &mut self.disks,

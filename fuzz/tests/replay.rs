@@ -438,6 +438,19 @@ fn f9_envelope_at_tangent_points_is_finite() {
     assert!(failures.is_empty(), "base row envelopes: {failures:?}");
 }
 
+/// The storage of one CD bed for the finding tests on the kernel API (the `cd` target's
+/// `Store`): the bed of `def` (capacity `cap`, contact capacity 3 cap + 64), `ca` disks
+/// deposited by the CA model, made a CD bed of `cd`.
+fn cd_scene(
+    def: &kernel::BedDef,
+    cd: &kernel::CdDef,
+    cap: usize,
+    ca: usize,
+) -> Result<granbed_fuzz::cd::Store, kernel::Error> {
+    let layout = kernel::CdLayout::for_def(def, cd, cap, 3 * cap + 64)?;
+    granbed_fuzz::cd::Store::new(def, cd, &layout, ca)
+}
+
 /// Fuzz finding F10 (`cd` target, 4-minute run): `CdMut::add_disk` accepted any radius in
 /// (0, r_max]; a disk of radius 7e-299 has a mass r² that rounds to 0, an infinite inverse
 /// mass, and the next step made every position NaN (caught by the step's `validate::check_cd`
@@ -447,8 +460,7 @@ fn f9_envelope_at_tangent_points_is_finite() {
 /// and inverse inertias are not normal numbers.
 #[test]
 fn f10_cd_disks_have_finite_masses() {
-    use kernel::cd::{Body, CdContact, Slot};
-    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+    use kernel::{BedDef, CdDef, Error};
     let def = BedDef {
         width: 3.0,
         theta_c_deg: 90.0,
@@ -459,26 +471,8 @@ fn f10_cd_disks_have_finite_masses() {
         alert_margin: 1.0,
         ..CdDef::default()
     };
-    let cap = def.base_count() + 8;
-    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
-    let mut st = BedState::new(&def, &layout.bed).unwrap();
-    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
-    let mut grid = vec![0u32; layout.bed.grid_words];
-    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
-    let mut bodies = vec![Body::ZERO; cap];
-    let mut contacts = vec![CdContact::ZERO; layout.contacts];
-    let mut slots = vec![Slot::ZERO; layout.contacts];
-    let bed = BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
-    let mut c = CdMut::init(
-        bed,
-        &mut cst,
-        &mut bodies,
-        &mut contacts,
-        &mut slots,
-        &cd,
-        &layout,
-    )
-    .unwrap();
+    let mut scene = cd_scene(&def, &cd, def.base_count() + 8, 0).unwrap();
+    let mut c = scene.cd();
     c.release().unwrap();
     for (y, r) in [
         (1.0, 6.880_540_782_103_386e-299),
@@ -541,8 +535,7 @@ fn f10_cd_disks_have_finite_masses() {
 #[test]
 fn f11_vanishing_relaxation_is_refused() {
     use kernel::cd::def::RELAXATION_MIN;
-    use kernel::cd::{Body, CdContact, Slot};
-    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk, Error};
+    use kernel::{BedDef, CdDef, CdLayout, Error};
     let def = BedDef {
         width: 3.0,
         radius: 0.35,
@@ -563,27 +556,8 @@ fn f11_vanishing_relaxation_is_refused() {
         Err(Error::InvalidArgument)
     );
     cd.solver.relaxation = RELAXATION_MIN;
-    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
-    let mut st = BedState::new(&def, &layout.bed).unwrap();
-    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
-    let mut grid = vec![0u32; layout.bed.grid_words];
-    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
-    let mut bodies = vec![Body::ZERO; cap];
-    let mut contacts = vec![CdContact::ZERO; layout.contacts];
-    let mut slots = vec![Slot::ZERO; layout.contacts];
-    let mut bed =
-        BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
-    bed.deposit(1).unwrap();
-    let mut c = CdMut::init(
-        bed,
-        &mut cst,
-        &mut bodies,
-        &mut contacts,
-        &mut slots,
-        &cd,
-        &layout,
-    )
-    .unwrap();
+    let mut scene = cd_scene(&def, &cd, cap, 1).unwrap();
+    let mut c = scene.cd();
     // Every step checks its invariants (the fuzz crate builds the kernel with `validate`).
     c.deposit(4).unwrap();
     assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()));
@@ -617,8 +591,7 @@ fn f12_coarse_step_overlap_is_fixed() {
 #[test]
 #[ignore = "open finding F19 (docs/reliability.md)"]
 fn f19_deep_placed_overlap_keeps_the_contact_list_consistent() {
-    use kernel::cd::{Body, CdContact, Slot};
-    use kernel::{BedDef, BedMut, BedState, CdDef, CdLayout, CdMut, CdState, Disk};
+    use kernel::{BedDef, CdDef};
     // The scene of the saved input (`fuzz/known/cd/`), without the harness: the default
     // width-8 bed of seed 7, one CA disk, d = 1 cm, and a disk placed at (0, 0), half a
     // diameter into base disks 0 and 7.
@@ -631,28 +604,8 @@ fn f19_deep_placed_overlap_keeps_the_contact_list_consistent() {
         diameter_m: 0.01,
         ..CdDef::default()
     };
-    let cap = def.base_count() + 4;
-    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).unwrap();
-    let mut st = BedState::new(&def, &layout.bed).unwrap();
-    let (mut disks, mut next) = (vec![Disk::ZERO; cap], vec![0u32; cap]);
-    let mut grid = vec![0u32; layout.bed.grid_words];
-    let mut cst = CdState::new(&def, &cd, &layout).unwrap();
-    let mut bodies = vec![Body::ZERO; cap];
-    let mut contacts = vec![CdContact::ZERO; layout.contacts];
-    let mut slots = vec![Slot::ZERO; layout.contacts];
-    let mut bed =
-        BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed).unwrap();
-    bed.deposit(1).unwrap();
-    let mut c = CdMut::init(
-        bed,
-        &mut cst,
-        &mut bodies,
-        &mut contacts,
-        &mut slots,
-        &cd,
-        &layout,
-    )
-    .unwrap();
+    let mut scene = cd_scene(&def, &cd, def.base_count() + 4, 1).unwrap();
+    let mut c = scene.cd();
     c.add_disk(0.0, 0.0, 0.5, false).unwrap();
     for k in 0..5 {
         assert!(c.step().is_ok(), "step {k}");
@@ -676,10 +629,7 @@ fn f13_single_sweep_overlap_is_fixed() {
 /// The F13 scene relaxed with `max_sweeps` sweeps per step: `Ok` or the error, and the largest
 /// overlap of the run (diameters).
 fn f13_relax(max_sweeps: u32) -> Result<(), kernel::Error> {
-    use kernel::cd::{Body, CdContact, Slot};
-    use kernel::{
-        BedDef, BedMut, BedState, Bottom, CdDef, CdLayout, CdMut, CdState, Disk, Lateral,
-    };
+    use kernel::{BedDef, Bottom, CdDef, Lateral};
     let def = BedDef {
         width: 8.0,
         radius: 0.35,
@@ -697,26 +647,8 @@ fn f13_relax(max_sweeps: u32) -> Result<(), kernel::Error> {
     cd.settle.max_steps = 200;
     cd.settle.relax_max_steps = 200;
     let cap = 24;
-    let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64)?;
-    let mut st = BedState::new(&def, &layout.bed)?;
-    let mut disks = vec![Disk::ZERO; cap];
-    let mut next = vec![0u32; cap];
-    let mut grid = vec![0u32; layout.bed.grid_words];
-    let mut b = BedMut::init(&mut st, &mut disks, &mut next, &mut grid, &def, &layout.bed)?;
-    b.deposit(cap)?;
-    let mut cst = CdState::new(&def, &cd, &layout)?;
-    let mut bodies = vec![Body::ZERO; cap];
-    let mut contacts = vec![CdContact::ZERO; layout.contacts];
-    let mut slots = vec![Slot::ZERO; layout.contacts];
-    let mut c = CdMut::init(
-        b,
-        &mut cst,
-        &mut bodies,
-        &mut contacts,
-        &mut slots,
-        &cd,
-        &layout,
-    )?;
+    let mut scene = cd_scene(&def, &cd, cap, cap)?;
+    let mut c = scene.cd();
     let s = c.relax(&mut [])?;
     eprintln!(
         "max_sweeps {max_sweeps}: penetration_max {}",
