@@ -135,7 +135,8 @@ pub struct GbCdDef {
     /// by at most this much are closed and overlaps removed along the normals (default 1e-2;
     /// [0, 0.1]; 0 = off; `docs/cd.md`).
     pub projection: f64,
-    /// Solver: most sweeps of the position projection per step (default 200; >= 1).
+    /// Solver: most gap-closing sweeps of the position projection per step, followed by up to
+    /// ten times as many overlap-only sweeps (default 20; >= 1).
     pub projection_sweeps: u32,
     /// Law of a closing contact, a `GbClosingLaw` value (default
     /// `GB_CLOSING_LAW_FRICTIONLESS`).

@@ -175,8 +175,8 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 /// the test prints the new constant, ready to paste (the commit says why).
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
-    hash: 0xA538_CCCD_30B5_8F49,
-    snapshot_fnv: 0xC994_FE10_DF73_FED2,
+    hash: 0xEBCE_7CC6_F306_E825,
+    snapshot_fnv: 0xFAAF_81B5_70E6_BD83,
 };
 
 /// Pinned values of the golden CD scene.

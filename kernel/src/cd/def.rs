@@ -125,12 +125,10 @@ pub struct SolverDef {
     /// θc = 90° deposition (`docs/stability.md`).
     pub krylov_growth: u32,
     /// Most Gauss–Seidel sweeps of the position projection (`CdDef::projection`) per step
-    /// that close gaps (default 200, >= 1), followed by at most as many that only remove
-    /// overlaps; the projection stops earlier when a sweep moves nothing. 20 (the first default)
-    /// left overlaps of 4e-4 d in beds with size ratios 1:10–1:30 or
-    /// a disk 1000 times heavier than its supports, where a correction is shared by masses that
-    /// differ 100–1000 times (`docs/stability.md` finding 2). The cap costs only where it is
-    /// needed: the projection stops after the first sweep that moves nothing.
+    /// that close gaps (default 20, >= 1), followed by at most
+    /// [`OVERLAP_SWEEPS_PER_CLOSING`](crate::cd::OVERLAP_SWEEPS_PER_CLOSING) (10) times
+    /// as many that only remove overlaps; the projection stops after the first sweep that
+    /// moves nothing.
     pub projection_sweeps: u32,
 }
 
@@ -148,7 +146,7 @@ impl Default for SolverDef {
             krylov: 1000,
             krylov_every: 10,
             krylov_growth: 1,
-            projection_sweeps: 200,
+            projection_sweeps: 20,
         }
     }
 }

@@ -34,6 +34,16 @@ use crate::geometry::{wrap, wrap_pos};
 use crate::grid::{Aabb, GridMut, GridRef};
 use glam::DVec2;
 
+/// Overlap-only sweeps of the position projection allowed per closing sweep
+/// (`SolverDef::projection_sweeps`). Removing an overlap shared between masses that differ
+/// 100–1000 times (size ratios 1:10–1:30, a disk 1000 times heavier than its supports) needs
+/// 50–200 Gauss–Seidel sweeps; with as many overlap-only sweeps as closing ones (20) such beds
+/// kept overlaps of 4e-4 d (`docs/stability.md` finding 2). Raising the closing sweeps to 200
+/// instead made ordinary depositions 3–11 times slower (more gaps closed exactly, hence more
+/// conjugate-gradient work: `docs/performance-cd.md`), so only the overlap sweeps get the
+/// larger budget. The projection stops after the first sweep that moves nothing.
+pub const OVERLAP_SWEEPS_PER_CLOSING: u64 = 10;
+
 /// Velocity barrier (paper Sec. II.C): the translational velocity scaled down to speed `vmax`
 /// if it is faster, direction kept.
 #[inline]
@@ -862,10 +872,11 @@ impl<'a> CdMut<'a> {
         let u = self.st.u;
         let width = self.bed.st.def.width;
         let cap = u64::from(self.st.def.solver.projection_sweeps);
-        // Closing and overlap sweeps first; then, if they did not settle, sweeps that only
-        // remove overlaps, so that non-penetration has the last word. (In u64: 2 cap
-        // overflowed u32 for a cap near u32::MAX, fuzz finding F17.)
-        for sweep in 0..2 * cap {
+        // Closing and overlap sweeps first; then, if they did not settle, up to
+        // OVERLAP_SWEEPS_PER_CLOSING times as many sweeps that only remove overlaps, so that
+        // non-penetration has the last word. (In u64: the bound overflowed u32 for a cap near
+        // u32::MAX, fuzz finding F17.)
+        for sweep in 0..cap.saturating_mul(1 + OVERLAP_SWEEPS_PER_CLOSING) {
             let close = sweep < cap;
             let mut moved = false;
             for s in &self.slots[..n] {
