@@ -373,6 +373,18 @@ fn polydisperse_one_to_ten_passes_every_check() {
     deposition_passes(&scenes::polydisperse(8.0, 0.05), &CdDef::default(), 15);
 }
 
+/// Size ratio 1:30 (mass ratio 900), the `granbed stress` case `poly30` at its size: with as
+/// many overlap-only projection sweeps as closing ones its final overlap was 4.2e-4 d
+/// (docs/stability.md finding 2); with `OVERLAP_SWEEPS_PER_CLOSING` = 10 it passes.
+#[test]
+fn polydisperse_one_to_thirty_passes_every_check() {
+    deposition_passes(
+        &scenes::polydisperse(16.0, 0.5 / 30.0),
+        &CdDef::default(),
+        100,
+    );
+}
+
 #[test]
 fn narrow_column_passes_every_check() {
     deposition_passes(&bed(3.0, 30.0), &CdDef::default(), 25);
