@@ -702,7 +702,8 @@ typedef struct GbCdDef {
      */
     double projection;
     /**
-     * Solver: most sweeps of the position projection per step (default 200; >= 1).
+     * Solver: most gap-closing sweeps of the position projection per step, followed by up to
+     * ten times as many overlap-only sweeps (default 20; >= 1).
      */
     uint32_t projection_sweeps;
     /**
