@@ -183,6 +183,9 @@ module granbed
         real(c_double) :: projection
         integer(c_int32_t) :: projection_sweeps
         integer(c_int32_t) :: closing
+        real(c_double) :: sleep_speed
+        real(c_double) :: wake
+        integer(c_int32_t) :: sleep_steps
         integer(c_int32_t) :: cookie
     end type GbCdDef
 
@@ -261,7 +264,7 @@ module granbed
         real(c_double) :: ux
         real(c_double) :: uy
         integer(c_int32_t) :: fixed
-        integer(c_int32_t) :: reserved
+        integer(c_int32_t) :: rest
     end type GbBody
 
     !> One contact force of the last step (0-based disk indices, as in C).

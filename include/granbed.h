@@ -712,6 +712,22 @@ typedef struct GbCdDef {
      */
     uint32_t closing;
     /**
+     * Sleeping: speed below which a disk counts as at rest, fraction of v_max (default 1e-2;
+     * in (0, 1]; `docs/cd.md` §11).
+     */
+    double sleep_speed;
+    /**
+     * Sleeping: imbalance that wakes a sleeping disk, fraction of the load it carries (its
+     * weight impulse m g dt or half the normal impulses on it, the larger; default 1e-3;
+     * in (0, 1]).
+     */
+    double wake;
+    /**
+     * Sleeping: consecutive quiet steps after which a disk falls asleep (default 0 = off:
+     * every contact is solved in every step).
+     */
+    uint32_t sleep_steps;
+    /**
      * Set by `gb_cd_def_default()`; leave it alone. Any other value gives
      * `GB_STATUS_UNINITIALIZED_DEF`.
      */
@@ -967,9 +983,10 @@ typedef struct GbBody {
      */
     uint32_t fixed;
     /**
-     * Always 0.
+     * Consecutive steps at rest (sleeping; 0 with sleeping off). The disk is asleep when
+     * sleeping is on and `rest >= sleep_steps`.
      */
-    uint32_t reserved;
+    uint32_t rest;
 } GbBody;
 
 /**

@@ -141,6 +141,16 @@ pub struct GbCdDef {
     /// Law of a closing contact, a `GbClosingLaw` value (default
     /// `GB_CLOSING_LAW_FRICTIONLESS`).
     pub closing: u32,
+    /// Sleeping: speed below which a disk counts as at rest, fraction of v_max (default 1e-2;
+    /// in (0, 1]; `docs/cd.md` §11).
+    pub sleep_speed: f64,
+    /// Sleeping: imbalance that wakes a sleeping disk, fraction of the load it carries (its
+    /// weight impulse m g dt or half the normal impulses on it, the larger; default 1e-3;
+    /// in (0, 1]).
+    pub wake: f64,
+    /// Sleeping: consecutive quiet steps after which a disk falls asleep (default 0 = off:
+    /// every contact is solved in every step).
+    pub sleep_steps: u32,
     /// Set by `gb_cd_def_default()`; leave it alone. Any other value gives
     /// `GB_STATUS_UNINITIALIZED_DEF`.
     pub cookie: u32,
@@ -266,8 +276,9 @@ pub struct GbBody {
     pub uy: f64,
     /// 1 for a fixed disk (the base row), else 0.
     pub fixed: u32,
-    /// Always 0.
-    pub reserved: u32,
+    /// Consecutive steps at rest (sleeping; 0 with sleeping off). The disk is asleep when
+    /// sleeping is on and `rest >= sleep_steps`.
+    pub rest: u32,
 }
 
 /// One contact force of the last step (the kernel's `ContactForce`): the step's impulse over
@@ -578,6 +589,9 @@ mod imp {
                 krylov_every,
                 krylov_growth,
                 projection_sweeps,
+                sleep_steps,
+                sleep_speed,
+                wake,
             } = solver;
             let SettleDef {
                 speed,
@@ -629,6 +643,9 @@ mod imp {
                     ClosingLaw::Frictionless => GbClosingLaw::Frictionless as u32,
                     ClosingLaw::Full => GbClosingLaw::Full as u32,
                 },
+                sleep_speed,
+                wake,
+                sleep_steps,
                 cookie: CD_DEF_COOKIE,
             }
         }
@@ -667,6 +684,9 @@ mod imp {
                 projection,
                 projection_sweeps,
                 closing,
+                sleep_speed,
+                wake,
+                sleep_steps,
                 cookie,
             } = *self;
             if cookie != CD_DEF_COOKIE {
@@ -717,6 +737,9 @@ mod imp {
                     krylov_every,
                     krylov_growth,
                     projection_sweeps,
+                    sleep_steps,
+                    sleep_speed,
+                    wake,
                 },
                 settle: SettleDef {
                     speed: settle_speed,
@@ -857,7 +880,7 @@ mod imp {
                 ux,
                 uy,
                 fixed,
-                reserved: _,
+                rest,
                 ..
             } = b;
             GbBody {
@@ -868,7 +891,7 @@ mod imp {
                 ux,
                 uy,
                 fixed,
-                reserved: 0,
+                rest,
             }
         }
     }

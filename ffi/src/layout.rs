@@ -97,7 +97,7 @@ assert_offset!(GbMetrics, counters, 256);
 assert_offset!(GbMetrics, band_valid, 320);
 assert_offset!(GbMetrics, reserved, 324);
 
-assert_size!(GbCdDef, 192);
+assert_size!(GbCdDef, 208);
 assert_offset!(GbCdDef, diameter_m, 0);
 assert_offset!(GbCdDef, gravity, 8);
 assert_offset!(GbCdDef, dt, 16);
@@ -128,7 +128,10 @@ assert_offset!(GbCdDef, touch, 160);
 assert_offset!(GbCdDef, projection, 168);
 assert_offset!(GbCdDef, projection_sweeps, 176);
 assert_offset!(GbCdDef, closing, 180);
-assert_offset!(GbCdDef, cookie, 184);
+assert_offset!(GbCdDef, sleep_speed, 184);
+assert_offset!(GbCdDef, wake, 192);
+assert_offset!(GbCdDef, sleep_steps, 200);
+assert_offset!(GbCdDef, cookie, 204);
 
 assert_size!(GbStepStats, 72);
 assert_offset!(GbStepStats, residual, 0);
@@ -194,7 +197,7 @@ assert_offset!(GbBody, angle, 24);
 assert_offset!(GbBody, ux, 32);
 assert_offset!(GbBody, uy, 40);
 assert_offset!(GbBody, fixed, 48);
-assert_offset!(GbBody, reserved, 52);
+assert_offset!(GbBody, rest, 52);
 
 assert_size!(GbContactForce, 64);
 assert_offset!(GbContactForce, nx, 0);

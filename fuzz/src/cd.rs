@@ -198,7 +198,7 @@ fn u32_field(inp: &mut Input<'_>) -> u32 {
 fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
     let n = inp.u8() % 9;
     for _ in 0..n {
-        let which = inp.u8() % 31;
+        let which = inp.u8() % 34;
         match which {
             0 => d.diameter_m = inp.f64(),
             1 => d.gravity = inp.f64(),
@@ -243,10 +243,15 @@ fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
             27 => d.solver.projection_sweeps = u32_field(inp),
             28 => d.closing = [ClosingLaw::Frictionless, ClosingLaw::Full][(inp.u8() % 2) as usize],
             29 => d.touch = inp.f64(),
+            30 => d.solver.sleep_steps = u32_field(inp),
+            31 => d.solver.sleep_speed = inp.f64(),
+            32 => d.solver.wake = inp.f64(),
             _ => {
-                // Paper-like variations that stay valid: theta 1, mu_s finite.
+                // Paper-like variations that stay valid: theta 1, mu_s finite, sleeping on.
                 d.theta = 1.0;
                 d.mu_s = 0.2 + (inp.u8() % 8) as f64 * 0.1;
+                d.solver.sleep_steps = 1 + (inp.u8() % 8) as u32;
+                d.solver.wake = [1e-3, 1e-2, 1e-1, 1.0][(inp.u8() % 4) as usize];
             }
         }
     }

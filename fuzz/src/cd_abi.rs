@@ -97,7 +97,7 @@ fn u32_field(inp: &mut Input<'_>) -> u32 {
 /// Sets up to eight fields of `c` to fuzzed values.
 fn fuzz_cd_def(inp: &mut Input<'_>, c: &mut GbCdDef) {
     for _ in 0..inp.u8() % 9 {
-        match inp.u8() % 32 {
+        match inp.u8() % 35 {
             0 => c.diameter_m = inp.f64(),
             1 => c.gravity = inp.f64(),
             2 => c.dt = inp.f64(),
@@ -129,10 +129,15 @@ fn fuzz_cd_def(inp: &mut Input<'_>, c: &mut GbCdDef) {
             28 => c.projection = inp.f64(),
             29 => c.projection_sweeps = u32_field(inp),
             30 => c.closing = u32_field(inp) % 3,
+            31 => c.sleep_steps = u32_field(inp),
+            32 => c.sleep_speed = inp.f64(),
+            33 => c.wake = inp.f64(),
             _ => {
-                // Paper-like variations that stay valid.
+                // Paper-like variations that stay valid, sleeping on.
                 c.theta = 1.0;
                 c.order = (inp.u8() % 3) as u32;
+                c.sleep_steps = 1 + (inp.u8() % 8) as u32;
+                c.wake = [1e-3, 1e-2, 1e-1, 1.0][(inp.u8() % 4) as usize];
             }
         }
     }

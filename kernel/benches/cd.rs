@@ -130,7 +130,10 @@ fn bench_step(reps: usize) {
             seed: 1,
             ..BedDef::default()
         };
-        let cd = cd_from_env();
+        // The relaxation uses the default solver with the GRANBED_BENCH_* overrides (sleeping
+        // included), at the library's default tolerance.
+        let mut cd = cd_from_env();
+        cd.solver = apply_solver_env(cd.solver);
         let mut h = Heap::new(&def, &cd, n, n);
         let t = Instant::now();
         let cpu0 = cpu_ns();
@@ -248,7 +251,8 @@ fn scheme(cd: &CdDef) -> String {
 
 /// Solver options at tolerance `tol`, overridden for experiments by `GRANBED_BENCH_STALL`,
 /// `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`, `GRANBED_BENCH_KRYLOV_GROWTH` and
-/// `GRANBED_BENCH_CHECK` (the `SolverDef` fields of the same meaning).
+/// `GRANBED_BENCH_CHECK`, `GRANBED_BENCH_SLEEP` (`sleep_steps`), `GRANBED_BENCH_SLEEP_SPEED`
+/// and `GRANBED_BENCH_WAKE` (the `SolverDef` fields of the same meaning).
 fn solver_from_env(tol: f64) -> SolverDef {
     apply_solver_env(SolverDef {
         tolerance: tol,
@@ -278,6 +282,15 @@ fn apply_solver_env(mut sd: SolverDef) -> SolverDef {
     if let Some(v) = ev("GRANBED_BENCH_CHECK") {
         sd.check_interval = v as u32;
     }
+    if let Some(v) = ev("GRANBED_BENCH_SLEEP") {
+        sd.sleep_steps = v as u32;
+    }
+    if let Some(v) = ev("GRANBED_BENCH_SLEEP_SPEED") {
+        sd.sleep_speed = v;
+    }
+    if let Some(v) = ev("GRANBED_BENCH_WAKE") {
+        sd.wake = v;
+    }
     sd
 }
 
@@ -299,6 +312,12 @@ struct DepositRun {
     penetration_max: f64,
     contacts_max: u64,
     rho: f64,
+    /// Coordination number of the final bed (geometric, `metrics::measure`).
+    z: f64,
+    /// Disks asleep at the end (sleeping on).
+    asleep: u64,
+    /// Sum over steps of the mobile disks awake (with `GRANBED_BENCH_PROGRESS` only).
+    awake: u64,
 }
 
 fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
@@ -317,6 +336,9 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         penetration_max: 0.0,
         contacts_max: 0,
         rho: 0.0,
+        z: 0.0,
+        asleep: 0,
+        awake: 0,
     };
     let t = Instant::now();
     let cpu0 = cpu_ns();
@@ -327,12 +349,13 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
     for i in 0..n {
         if progress > 0 && i > 0 && i % progress == 0 {
             eprintln!(
-                "  {i} disks: wall {:.1} s, CPU {:.1} s, {} steps, {} unconverged, overlap max {:.1e} d",
+                "  {i} disks: wall {:.1} s, CPU {:.1} s, {} steps, {} unconverged, overlap max {:.1e} d, awake disks per step {:.1}",
                 t.elapsed().as_secs_f64(),
                 (cpu_ns() - cpu0) * 1e-9,
                 r.steps,
                 r.unconverged,
-                r.penetration_max
+                r.penetration_max,
+                r.awake as f64 / r.steps.max(1) as f64
             );
         }
         c.release().unwrap();
@@ -347,6 +370,11 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
             r.stalled += s.stalled as u64;
             r.penetration_max = r.penetration_max.max(s.penetration_max);
             r.contacts_max = r.contacts_max.max(s.contacts as u64);
+            if progress > 0 {
+                let v = c.as_ref();
+                r.awake +=
+                    (v.bodies().len() - v.bed().state().base_count() - v.asleep_count()) as u64;
+            }
             if c.state().quiet_steps() >= cd.settle.steps {
                 settled = true;
                 break;
@@ -356,9 +384,10 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
     }
     r.secs = t.elapsed().as_secs_f64();
     r.cpu = (cpu_ns() - cpu0) * 1e-9;
-    r.rho = granbed::metrics::measure(&c.bed(), &granbed::MetricsDef::default())
-        .map(|m| m.rho)
-        .unwrap_or(f64::NAN);
+    let m = granbed::metrics::measure(&c.bed(), &granbed::MetricsDef::default());
+    r.rho = m.as_ref().map(|m| m.rho).unwrap_or(f64::NAN);
+    r.z = m.as_ref().map(|m| m.z).unwrap_or(f64::NAN);
+    r.asleep = c.as_ref().asleep_count() as u64;
     r
 }
 
@@ -373,7 +402,10 @@ fn bench_deposit(reps: usize) {
         let def = BedDef {
             width: 32.0,
             theta_c_deg: theta,
-            seed: 1,
+            seed: std::env::var("GRANBED_BENCH_SEED")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(1),
             ..BedDef::default()
         };
         let cd = CdDef {
@@ -391,7 +423,7 @@ fn bench_deposit(reps: usize) {
         runs.sort_by(|a, b| a.secs.partial_cmp(&b.secs).unwrap());
         let (best, med) = (&runs[0], runs[runs.len() / 2].secs);
         println!(
-            "deposit {n} disks, theta_c {theta}, tol {:e}, {}: wall min {:.2} s (median {med:.2} s), CPU {:.2} s; {} steps ({:.1}/disk), {:.1} sweeps/step, {:.1} Krylov iterations/step, {:.1} ns CPU per contact visit, unconverged {} (stalled {}), settle caps {}, penetration max {:.1e} d, contacts max {}, rho {:.4}",
+            "deposit {n} disks, theta_c {theta}, tol {:e}, {}: wall min {:.2} s (median {med:.2} s), CPU {:.2} s; {} steps ({:.1}/disk), {:.1} sweeps/step, {:.1} Krylov iterations/step, {:.1} ns CPU per contact visit, unconverged {} (stalled {}), settle caps {}, penetration max {:.1e} d, contacts max {}, rho {:.4}, z {:.4}, asleep {}, seed {}",
             cd.solver.tolerance,
             scheme(&cd),
             best.secs,
@@ -407,6 +439,9 @@ fn bench_deposit(reps: usize) {
             best.penetration_max,
             best.contacts_max,
             best.rho,
+            best.z,
+            best.asleep,
+            def.seed,
         );
     }
 }

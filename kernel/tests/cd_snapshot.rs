@@ -113,6 +113,20 @@ fn scenes() -> Vec<Scene> {
     let mut walls = vec![Deposit(3), Release];
     walls.extend([Step; 3]);
     walls.extend([Settle(4000), Release, Step, Settle(4000)]);
+    let mut sleeping = CdDef::default();
+    sleeping.solver.sleep_steps = 3;
+    sleeping.solver.wake = 1e-2;
+    let mut sleepy = vec![Deposit(6), Release];
+    sleepy.extend([Step; 6]);
+    sleepy.extend([
+        Settle(4000),
+        Deposit(3),
+        Release,
+        Step,
+        Step,
+        Step,
+        Settle(4000),
+    ]);
     let mut relax = vec![ResetMotion];
     relax.extend([Step; 5]);
     relax.extend([Settle(300), Relax]);
@@ -152,6 +166,16 @@ fn scenes() -> Vec<Scene> {
             extra: 30,
             ca: 30,
             ops: relax,
+        },
+        Scene {
+            // Cuts while disks sleep and wake: the rest counts and the frozen contacts are
+            // state (docs/cd.md §11).
+            name: "deposition with sleeping (sleep_steps 3, wake 1e-2)",
+            def: base,
+            cd: sleeping,
+            extra: 12,
+            ca: 0,
+            ops: sleepy,
         },
     ]
 }
@@ -358,7 +382,7 @@ fn damaged_cd_snapshots_are_refused_and_the_target_is_untouched() {
     }
     // Forged fields that pass the checksum: a NaN velocity, an impulse index past the bodies,
     // contacts out of order, a base disk moved, a mobile base disk, a NaN CD definition.
-    let fixed = 32 + 172 + 184 + 24 + 8 + 64 + 72;
+    let fixed = 32 + 172 + 204 + 24 + 8 + 64 + 72;
     let len = src.view().bed().disks().len();
     let bodies_at = fixed + 24 * len;
     let contacts_at = bodies_at + 56 * len;
@@ -392,7 +416,7 @@ fn damaged_cd_snapshots_are_refused_and_the_target_is_untouched() {
         }),
         (
             "base disk moved",
-            forge(32 + 172 + 184 + 24 + 8 + 64 + 72, &0.75f64.to_le_bytes()),
+            forge(32 + 172 + 204 + 24 + 8 + 64 + 72, &0.75f64.to_le_bytes()),
         ),
         (
             "base body mobile",
@@ -409,7 +433,7 @@ fn damaged_cd_snapshots_are_refused_and_the_target_is_untouched() {
         ),
         (
             "steps u64::MAX",
-            forge(32 + 172 + 184 + 24 + 8, &u64::MAX.to_le_bytes()),
+            forge(32 + 172 + 204 + 24 + 8, &u64::MAX.to_le_bytes()),
         ),
     ] {
         refused(&mut t, &b, Error::BadSnapshot, what);

@@ -95,7 +95,8 @@ static const size_t double_fields[] = {
     offsetof(GbCdDef, v_max),        offsetof(GbCdDef, theta),       offsetof(GbCdDef, density),
     offsetof(GbCdDef, mu_s),         offsetof(GbCdDef, alert_margin), offsetof(GbCdDef, push_out),
     offsetof(GbCdDef, tolerance),    offsetof(GbCdDef, max_factor),  offsetof(GbCdDef, relaxation),
-    offsetof(GbCdDef, settle_speed), offsetof(GbCdDef, release_gap),
+    offsetof(GbCdDef, settle_speed), offsetof(GbCdDef, release_gap), offsetof(GbCdDef, touch),
+    offsetof(GbCdDef, projection),   offsetof(GbCdDef, sleep_speed), offsetof(GbCdDef, wake),
 };
 
 int main(void)
@@ -239,8 +240,8 @@ int main(void)
     EXPECT_SAME(gb_cd_set_def(bed, &bad), GB_STATUS_NON_FINITE);
     {
         /* Out of range, one field at a time: GB_STATUS_INVALID_ARGUMENT. */
-        GbCdDef r[13];
-        for (k = 0; k < 13; k++) r[k] = cdef;
+        GbCdDef r[16];
+        for (k = 0; k < 16; k++) r[k] = cdef;
         r[0].dt = -0.003;
         r[1].theta = 0.4;
         r[2].theta = 1.01;
@@ -254,7 +255,10 @@ int main(void)
         r[10].dt = 0.05; /* a disk would cross more than two diameters per step */
         r[11].krylov_every = 0;
         r[12].krylov_growth = 0;
-        for (k = 0; k < 13; k++) {
+        r[13].sleep_speed = 0;
+        r[14].wake = 1.5;
+        r[15].wake = -1e-3;
+        for (k = 0; k < 16; k++) {
             EXPECT_SAME(gb_cd_size(&def, &r[k], cap, ccap, &sz), GB_STATUS_INVALID_ARGUMENT);
             EXPECT_SAME(gb_cd_set_def(bed, &r[k]), GB_STATUS_INVALID_ARGUMENT);
         }

@@ -318,11 +318,11 @@ static void damage(void)
         free(g);
     }
     /* Forged fields, checksum put right. Offsets: header 32 bytes (magic 8, version 4, kind 4,
-     * layout hash 8, payload length 8); payload: bed 172, CD definition 184, counts 24 (contact
+     * layout hash 8, payload length 8); payload: bed 172, CD definition 204, counts 24 (contact
      * capacity, contacts, bodies, contacts needed, quiet steps, pad), SWEEP draws 8, counters
      * 64, last step 72, then 24 bytes per disk. */
     {
-        const size_t counts = 32 + 172 + 184, disks = counts + 24 + 8 + 64 + 72;
+        const size_t counts = 32 + 172 + 204, disks = counts + 24 + 8 + 64 + 72;
         const size_t first = disks + 24 * base; /* the first deposited disk */
         memcpy(f, s, len);
         fix_checksum(f, len);
@@ -350,8 +350,8 @@ static void damage(void)
         FORGED("base disk moved", put_f64(f + disks, 0.25));
         FORGED("CD dt = -1", put_f64(f + 32 + 172 + 16, -1.0));
         FORGED("CD tolerance = NaN", put_f64(f + 32 + 172 + 72, NAN));
-        FORGED("rolling radius 9", put_u32(f + 32 + 172 + 128, 9));
-        FORGED("closing law 2", put_u32(f + 32 + 172 + 128 + 13 * 4, 2));
+        FORGED("rolling radius 9", put_u32(f + 32 + 172 + 144, 9));
+        FORGED("closing law 2", put_u32(f + 32 + 172 + 144 + 13 * 4, 2));
 #undef FORGED
     }
     /* (c) Capacities below the saved counts, or refused by gb_cd_size. */

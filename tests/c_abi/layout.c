@@ -70,7 +70,7 @@
     OFFSET(GbMetrics, counters, 256)            \
     OFFSET(GbMetrics, band_valid, 320)          \
     OFFSET(GbMetrics, reserved, 324)            \
-    SIZE(GbCdDef, 192)                          \
+    SIZE(GbCdDef, 208)                          \
     OFFSET(GbCdDef, diameter_m, 0)              \
     OFFSET(GbCdDef, gravity, 8)                 \
     OFFSET(GbCdDef, dt, 16)                     \
@@ -101,7 +101,10 @@
     OFFSET(GbCdDef, projection, 168)            \
     OFFSET(GbCdDef, projection_sweeps, 176)     \
     OFFSET(GbCdDef, closing, 180)               \
-    OFFSET(GbCdDef, cookie, 184)                \
+    OFFSET(GbCdDef, sleep_speed, 184)           \
+    OFFSET(GbCdDef, wake, 192)                  \
+    OFFSET(GbCdDef, sleep_steps, 200)           \
+    OFFSET(GbCdDef, cookie, 204)                \
     SIZE(GbStepStats, 72)                       \
     OFFSET(GbStepStats, residual, 0)            \
     OFFSET(GbStepStats, residual_max, 8)        \
@@ -161,7 +164,7 @@
     OFFSET(GbBody, ux, 32)                      \
     OFFSET(GbBody, uy, 40)                      \
     OFFSET(GbBody, fixed, 48)                   \
-    OFFSET(GbBody, reserved, 52)                \
+    OFFSET(GbBody, rest, 52)                    \
     SIZE(GbContactForce, 64)                    \
     OFFSET(GbContactForce, nx, 0)               \
     OFFSET(GbContactForce, ny, 8)               \

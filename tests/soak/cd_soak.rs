@@ -4,8 +4,8 @@
 //!
 //! ```text
 //! cargo build --release -p granbed-tests --example cd_soak --features cd-soak [--features validate]
-//! /usr/bin/time -v target/release/examples/cd_soak relax   [disks=5000] [max_steps=20000] [check_every=10] [seconds=600] [theta_c=30] [seed=1] [width=32]
-//! /usr/bin/time -v target/release/examples/cd_soak deposit [disks=5000] [max_steps=0]     [check_every=10] [seconds=600] [theta_c=30] [seed=1] [width=32]
+//! /usr/bin/time -v target/release/examples/cd_soak relax   [disks=5000] [max_steps=20000] [check_every=10] [seconds=600] [theta_c=30] [seed=1] [width=32] [sleep_steps=0] [wake=1e-3] [tolerance=1e-6]
+//! /usr/bin/time -v target/release/examples/cd_soak deposit [disks=5000] [max_steps=0]     [check_every=10] [seconds=600] [theta_c=30] [seed=1] [width=32] [sleep_steps=0] [wake=1e-3] [tolerance=1e-6]
 //! ```
 //!
 //! `relax`: a CA bed of `disks` disks, every disk at rest, stepped by CD until settled (the
@@ -132,15 +132,21 @@ fn main() {
         width: arg(&args, 7, 32.0),
         ..BedDef::default()
     };
-    let cd = CdDef::default();
+    let mut cd = CdDef::default();
+    cd.solver.sleep_steps = arg(&args, 8, 0);
+    cd.solver.wake = arg(&args, 9, cd.solver.wake);
+    cd.solver.tolerance = arg(&args, 10, cd.solver.tolerance);
     let cap = def.base_count() + disks;
     let layout = CdLayout::for_def(&def, &cd, cap, 3 * cap + 64).expect("layout");
     println!(
         "cd soak: {mode}, {disks} disks, theta_c {}, seed {}, width {}, check every {check_every} \
-         steps, at most {seconds} s, validate feature {}",
+         steps, at most {seconds} s, sleep_steps {}, wake {}, tolerance {}, validate feature {}",
         def.theta_c_deg,
         def.seed,
         def.width,
+        cd.solver.sleep_steps,
+        cd.solver.wake,
+        cd.solver.tolerance,
         cfg!(feature = "validate")
     );
     println!(

@@ -57,6 +57,18 @@ pub struct CdArgs {
     /// CD law of a contact in the step in which it closes.
     #[arg(long = "cd-closing", value_name = "LAW", value_enum, default_value_t = Closing::from(CdDef::default().closing))]
     pub closing: Closing,
+    /// CD sleeping: consecutive quiet steps after which a disk falls asleep and its contacts
+    /// with fixed or sleeping disks leave the solve (0 = off, every contact solved in every
+    /// step; docs/cd.md §11).
+    #[arg(long = "cd-sleep", value_name = "STEPS", default_value_t = CdDef::default().solver.sleep_steps)]
+    pub sleep_steps: u32,
+    /// CD sleeping: imbalance that wakes a sleeping disk, fraction of the load it carries
+    /// (in (0, 1]).
+    #[arg(long = "cd-wake", value_name = "FRACTION", default_value_t = CdDef::default().solver.wake)]
+    pub wake: f64,
+    /// CD sleeping: speed below which a disk counts as at rest, fraction of v_max (in (0, 1]).
+    #[arg(long = "cd-sleep-speed", value_name = "FRACTION", default_value_t = CdDef::default().solver.sleep_speed)]
+    pub sleep_speed: f64,
 }
 
 /// `--cd-closing`: the kernel's `ClosingLaw`.
@@ -104,6 +116,9 @@ impl CdArgs {
             settle_max_steps: d.settle.max_steps,
             projection: d.projection,
             closing: d.closing.into(),
+            sleep_steps: d.solver.sleep_steps,
+            wake: d.solver.wake,
+            sleep_speed: d.solver.sleep_speed,
         }
     }
 
@@ -117,6 +132,9 @@ impl CdArgs {
         d.settle.max_steps = self.settle_max_steps;
         d.projection = self.projection;
         d.closing = self.closing.into();
+        d.solver.sleep_steps = self.sleep_steps;
+        d.solver.wake = self.wake;
+        d.solver.sleep_speed = self.sleep_speed;
         d
     }
 
@@ -127,13 +145,17 @@ impl CdArgs {
             kernel_err(
                 &format!(
                     "CD parameters (--cd-tol {}, --cd-dt {}, --cd-vmax {}, --cd-max-sweeps {}, \
-                     --cd-settle-max-steps {}, --cd-projection {})",
+                     --cd-settle-max-steps {}, --cd-projection {}, --cd-sleep {}, --cd-wake {}, \
+                     --cd-sleep-speed {})",
                     self.tolerance,
                     self.dt,
                     self.v_max,
                     self.max_sweeps,
                     self.settle_max_steps,
-                    self.projection
+                    self.projection,
+                    self.sleep_steps,
+                    self.wake,
+                    self.sleep_speed
                 ),
                 e,
             )

@@ -145,16 +145,21 @@ fn tiny_accuracy_study_writes_parseable_csv_and_figures() {
     let (_, vr) = read_csv(&out.join("variants.csv"));
     assert_eq!(vr.len(), 2 * 7 * 3);
 
-    // Deposition: (1 ref + 2 tol + 2 dt) settings x 2 angles x 2 seeds + 7 variants x 2 seeds.
+    // Deposition: (1 ref + 2 tol + 2 dt) settings x 2 angles x 2 seeds + (7 variants + 3
+    // sleeping variants) x 2 seeds.
     let (h, runs) = read_csv(&out.join("deposition_runs.csv"));
-    assert_eq!(runs.len(), 5 * 2 * 2 + 7 * 2);
+    assert_eq!(runs.len(), 5 * 2 * 2 + 10 * 2);
+    assert!(
+        runs.iter()
+            .any(|r| r.iter().any(|c| c == "sleep, wake 1e-1"))
+    );
     for r in &runs {
         for c in ["z", "wall_s", "penetration_max"] {
             assert!(num(&r[col(&h, c)]).is_finite(), "{c}: {r:?}");
         }
     }
     let (h, sum) = read_csv(&out.join("deposition.csv"));
-    assert_eq!(sum.len(), 5 * 2 + 7);
+    assert_eq!(sum.len(), 5 * 2 + 10);
     for r in sum.iter().filter(|r| r[col(&h, "kind")] == "ref") {
         assert_eq!(num(&r[col(&h, "dz")]), 0.0, "reference against itself");
     }

@@ -130,6 +130,25 @@ pub struct SolverDef {
     /// as many that only remove overlaps; the projection stops after the first sweep that
     /// moves nothing.
     pub projection_sweeps: u32,
+    /// Sleeping (Box2D-style, per disk; `docs/cd.md` §11): a mobile disk whose speed |v| and
+    /// |ω| r stayed below `sleep_speed · v_max`, and whose velocity change per step below
+    /// `wake · g Δt`, for this many consecutive steps falls asleep: it keeps its position, its
+    /// velocity is set to zero, and its contacts with fixed or sleeping disks are left out of
+    /// the solve with their impulses frozen; a sleeping disk acts as a fixed one for its awake
+    /// neighbours. It wakes when the impulses on it no longer balance its weight to within
+    /// `wake` times the load it carries. 0 (the default) = off: every contact is solved in
+    /// every step.
+    pub sleep_steps: u32,
+    /// Speed below which a disk counts as at rest for sleeping, as a fraction of v_max
+    /// (default 1e-2, in (0, 1]: the settling threshold `SettleDef::speed`, below which the
+    /// deposition protocol already counts the whole bed as at rest).
+    pub sleep_speed: f64,
+    /// Force and torque imbalance that wakes a sleeping disk (and the momentum change that
+    /// keeps an awake one from falling asleep), as a fraction of the load it carries: the larger
+    /// of its weight impulse m g Δt and half the sum of the normal impulses on it (torques: times
+    /// r); default 1e-3, in (0, 1]. Larger values let more of the bed sleep through a landing:
+    /// faster, less exact (`docs/accuracy.md`, sleeping).
+    pub wake: f64,
 }
 
 impl Default for SolverDef {
@@ -147,6 +166,9 @@ impl Default for SolverDef {
             krylov_every: 10,
             krylov_growth: 1,
             projection_sweeps: 20,
+            sleep_steps: 0,
+            sleep_speed: 1e-2,
+            wake: 1e-3,
         }
     }
 }
@@ -155,7 +177,7 @@ impl Default for SolverDef {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SettleDef {
     /// Speed threshold as a fraction of v_max: the bed is quiet in a step when every mobile
-    /// disk has |v| and |ω| r below `speed · v_max` (default 1e-3, in (0, 1]).
+    /// disk has |v| and |ω| r below `speed · v_max` (default 1e-2, in (0, 1]).
     pub speed: f64,
     /// Consecutive quiet steps that make the bed settled (default 10, >= 1).
     pub steps: u32,
@@ -305,6 +327,8 @@ impl CdDef {
             self.projection,
             s.tolerance,
             s.relaxation,
+            s.sleep_speed,
+            s.wake,
             t.speed,
             t.release_gap,
         ])?;
@@ -332,6 +356,7 @@ impl CdDef {
         // ω below RELAXATION_MIN turns the contact law off in practice (ω = 1e-309 let disks
         // fall through each other: fuzz finding F11).
         check(s.relaxation >= RELAXATION_MIN && s.relaxation <= RELAXATION_MAX)?;
+        check(s.sleep_speed > 0.0 && s.sleep_speed <= 1.0 && s.wake > 0.0 && s.wake <= 1.0)?;
         check(t.speed > 0.0 && t.speed <= 1.0 && t.steps >= 1)?;
         check(t.max_steps >= 1 && t.relax_max_steps >= 1)?;
         check((0.0..=RELEASE_GAP_MAX).contains(&t.release_gap))?;

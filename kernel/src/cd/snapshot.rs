@@ -14,13 +14,13 @@
 //! | bytes | field |
 //! | --- | --- |
 //! | 172 | the bed, exactly as in a CA snapshot (written and read by the same code, `crate::snapshot::format`): definition, capacity, grid, counts, stream draws, CA counters |
-//! | 160 | the `CdDef`: 14 f64, 11 u32 (enums as their index), one pad u32 |
+//! | 204 | the `CdDef`: 18 f64, 15 u32 (enums as their index) |
 //! | 24 | contact capacity, contacts, bodies, `contacts_needed`, quiet steps, pad (u32) |
 //! | 8 | SWEEP stream draws |
 //! | 64 | the 8 `CdCounters` |
 //! | 72 | the last `StepStats`: 5 f64, 8 u32 |
 //! | 24 len | disks (x, y, r) |
-//! | 56 bodies | bodies (vx, vy, w, angle, ux, uy: f64; fixed, reserved: u32) |
+//! | 56 bodies | bodies (vx, vy, w, angle, ux, uy: f64; fixed, rest: u32) |
 //! | 64 contacts | contacts (i, j, image, case: u32; nx, ny, gap, pn, pt, m: f64) |
 //!
 //! Not saved, because it is rebuilt exactly or is scratch: the grid (rebuilt by inserting disks
@@ -55,7 +55,7 @@ use crate::storage::{BedState, Disk};
 /// Kind tag of a contact-dynamics bed.
 pub const KIND_CD: u32 = 2;
 
-const DEF_PAYLOAD: usize = 16 * 8 + 14 * 4;
+const DEF_PAYLOAD: usize = 18 * 8 + 15 * 4;
 const STATE_PAYLOAD: usize = 6 * 4 + 8 + 8 * 8 + 5 * 8 + 8 * 4;
 const FIXED_PAYLOAD: usize = BED_PAYLOAD + DEF_PAYLOAD + STATE_PAYLOAD;
 const BODY_BYTES: usize = 6 * 8 + 2 * 4;
@@ -66,14 +66,14 @@ const LAYOUT: &str = concat!(
     "v1 cd: bed[",
     bed_layout!(),
     "] cddef[diameter_m gravity dt v_max theta density mu_s alert_margin push_out tolerance max_factor \
-relaxation speed release_gap touch projection:f64 rolling_radius max_sweeps order check_interval \
+relaxation speed release_gap touch projection sleep_speed wake:f64 rolling_radius max_sweeps order check_interval \
 stall_sweeps cold_max_sweeps krylov krylov_every steps max_steps relax_max_steps krylov_growth \
-projection_sweeps closing:u32] \
+projection_sweeps closing sleep_steps:u32] \
 state[contact_capacity n_contacts bodies_len contacts_needed quiet pad:u32 sweep:u64 \
 counters[steps sweeps unconverged stalled speed_clamps settle_cap_hits released \
 capacity_refusals]:u64 last[residual residual_max penetration_max kinetic_energy \
 max_speed:f64 sweeps contacts active rolling converged stalled clamped krylov_iterations:u32]] \
-disks:len*(x y r):f64 bodies:bodies_len*(vx vy w angle ux uy:f64 fixed reserved:u32) \
+disks:len*(x y r):f64 bodies:bodies_len*(vx vy w angle ux uy:f64 fixed rest:u32) \
 contacts:n_contacts*(i j image case:u32 nx ny gap pn pt m:f64)"
 );
 
@@ -125,6 +125,9 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         krylov_every,
         krylov_growth,
         projection_sweeps,
+        sleep_steps,
+        sleep_speed,
+        wake,
     } = solver;
     let SettleDef {
         speed,
@@ -150,6 +153,8 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         release_gap,
         touch,
         projection,
+        sleep_speed,
+        wake,
     ] {
         w.f64(v);
     }
@@ -183,17 +188,18 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         krylov_growth,
         projection_sweeps,
         closing,
+        sleep_steps,
     ] {
         w.u32(v);
     }
 }
 
 fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
-    let mut f = [0.0f64; 16];
+    let mut f = [0.0f64; 18];
     for v in f.iter_mut() {
         *v = r.f64()?;
     }
-    let mut u = [0u32; 14];
+    let mut u = [0u32; 15];
     for v in u.iter_mut() {
         *v = r.u32()?;
     }
@@ -242,6 +248,9 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
             krylov_every: u[7],
             krylov_growth: u[11],
             projection_sweeps: u[12],
+            sleep_steps: u[14],
+            sleep_speed: f[16],
+            wake: f[17],
         },
         settle: SettleDef {
             speed: f[12],
@@ -339,7 +348,7 @@ pub fn save(cd: &CdRef<'_>, out: &mut [u8]) -> Result<usize, Error> {
             w.f64(v);
         }
         w.u32(b.fixed);
-        w.u32(b.reserved);
+        w.u32(b.rest);
     }
     for k in cd.contacts {
         w.u32(k.i);
@@ -481,9 +490,12 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
             .iter()
             .all(|x| x.is_finite())
             && b.fixed <= 1
-            && b.reserved == 0
+            && (b.fixed == 0 || b.rest == 0)
             && (i >= bed.n_base as usize || b.fixed == 1)
-            && (b.fixed == 0 || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0));
+            && (b.fixed == 0 || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0))
+            // A sleeping disk is at rest.
+            && (!b.is_asleep(cd_def.solver.sleep_steps)
+                || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0));
         if !ok {
             return Err(bad);
         }
@@ -612,8 +624,8 @@ fn read_body(r: &mut Reader<'_>) -> Result<Body, Error> {
         ux: r.f64()?,
         uy: r.f64()?,
         fixed: r.u32()?,
-        reserved: r.u32()?,
-        work: [0.0; 3],
+        rest: r.u32()?,
+        work: [0.0; 4],
     })
 }
 

@@ -37,10 +37,11 @@ pub struct Body {
     pub uy: f64,
     /// 1 if the disk never moves (the base row, or a disk added as fixed), else 0.
     pub fixed: u32,
-    /// Reserved, 0.
-    pub reserved: u32,
+    /// Consecutive steps this disk has been at rest (`SolverDef::sleep_steps`; 0 with sleeping
+    /// off). With sleeping on, the disk is asleep when `rest >= sleep_steps`.
+    pub rest: u32,
     /// Solver scratch (body-space vector of the Krylov correction), meaningless outside a step.
-    pub(crate) work: [f64; 3],
+    pub(crate) work: [f64; 4],
 }
 
 impl Body {
@@ -53,14 +54,21 @@ impl Body {
         ux: 0.0,
         uy: 0.0,
         fixed: 0,
-        reserved: 0,
-        work: [0.0; 3],
+        rest: 0,
+        work: [0.0; 4],
     };
     /// A fixed disk.
     pub const FIXED: Body = Body {
         fixed: 1,
         ..Body::ZERO
     };
+
+    /// True if this mobile disk is asleep under `sleep_steps` (`SolverDef::sleep_steps`;
+    /// 0 = sleeping off, never asleep).
+    #[inline(always)]
+    pub fn is_asleep(&self, sleep_steps: u32) -> bool {
+        sleep_steps > 0 && self.fixed == 0 && self.rest >= sleep_steps
+    }
 }
 
 /// Antagonist code of a contact with the left wall (x = 0).
@@ -159,6 +167,8 @@ pub struct Slot {
     /// Krylov correction: active components (bit 0 n, 1 t, 2 r), residual, direction, W·dir.
     pub(crate) pbest: [f64; 3],
     pub(crate) kmask: u32,
+    /// 1 if both bodies are fixed or asleep: the contact is left out of the solve (sleeping).
+    pub(crate) frozen: u32,
     pub(crate) kx: [f64; 3],
     pub(crate) kr: [f64; 3],
     pub(crate) kd: [f64; 3],
@@ -195,6 +205,7 @@ impl Slot {
         p: [0.0; 3],
         pbest: [0.0; 3],
         kmask: 0,
+        frozen: 0,
         kx: [0.0; 3],
         kr: [0.0; 3],
         kd: [0.0; 3],
@@ -624,6 +635,8 @@ impl<'a> CdMut<'a> {
         b.vx = vx;
         b.vy = vy;
         b.w = w;
+        // A disk set in motion is awake.
+        b.rest = 0;
         self.st.quiet = 0;
         Ok(())
     }
@@ -643,6 +656,7 @@ impl<'a> CdMut<'a> {
             b.w = 0.0;
             b.ux = 0.0;
             b.uy = 0.0;
+            b.rest = 0;
         }
         self.st.quiet = 0;
     }
@@ -687,6 +701,12 @@ impl<'a> CdRef<'a> {
         self.contacts
     }
 
+    /// Mobile disks asleep now (`SolverDef::sleep_steps`; 0 with sleeping off).
+    pub fn asleep_count(&self) -> usize {
+        let ss = self.st.def.solver.sleep_steps;
+        self.bodies.iter().filter(|b| b.is_asleep(ss)).count()
+    }
+
     /// 64-bit FNV-1a hash of the whole CD bed: the bed's `state_hash`, every body record, every
     /// contact (indices, frame, gap, impulses), the counters and the sweep-stream draws. The
     /// diagnostics of refused steps (`capacity_refusals`, `contacts_needed`) are not state and
@@ -699,7 +719,8 @@ impl<'a> CdRef<'a> {
             for v in [b.vx, b.vy, b.w, b.angle, b.ux, b.uy] {
                 h.u64(v.to_bits());
             }
-            h.u64(b.fixed as u64);
+            // The rest count shares the word with the flag (0 with sleeping off).
+            h.u64(b.fixed as u64 | ((b.rest as u64) << 32));
         }
         h.u64(self.contacts.len() as u64);
         for c in self.contacts {

@@ -160,7 +160,7 @@ impl<'a> CdMut<'a> {
     /// `Err(Invariant(..))` names what broke (the step is applied).
     pub fn step(&mut self) -> Result<StepStats, Error> {
         self.sync_bodies();
-        let n = match self.detect() {
+        let (n, nf) = match self.detect() {
             Ok(n) => n,
             Err(needed) => {
                 self.st.contacts_needed = needed as u32;
@@ -168,11 +168,17 @@ impl<'a> CdMut<'a> {
                 return Err(Error::CapacityExceeded);
             }
         };
+        // Sleeping: the `nf` frozen contacts (both bodies fixed or asleep) leave the slots; the
+        // solve runs on the first `na`.
+        let na = n - nf;
+        if nf > 0 {
+            self.freeze(n, nf);
+        }
         self.predict();
-        let free2 = self.free_scale(n);
-        let cold = self.warm_start(n) == 0;
-        let (sweeps, outcome, res, res_max, kry) = self.solve(n, free2, cold);
-        let mut stats = self.finish(n, sweeps, outcome, res, res_max);
+        let free2 = self.free_scale(na);
+        let cold = self.warm_start(na) == 0;
+        let (sweeps, outcome, res, res_max, kry) = self.solve(na, free2, cold);
+        let mut stats = self.finish(n, na, sweeps, outcome, res, res_max);
         stats.krylov_iterations = kry;
         self.st.last = stats;
         // Validation mode: every invariant after every step (the step stays applied).
@@ -181,8 +187,9 @@ impl<'a> CdMut<'a> {
         Ok(stats)
     }
 
-    /// Builds the contact list in the slots; `Err(needed)` if it does not fit.
-    fn detect(&mut self) -> Result<usize, usize> {
+    /// Builds the contact list in the slots; returns (contacts, frozen contacts), or
+    /// `Err(needed)` if they do not fit.
+    fn detect(&mut self) -> Result<(usize, usize), usize> {
         let u = self.st.u;
         let cd = self.st.def;
         let bst = &*self.bed.st;
@@ -206,7 +213,9 @@ impl<'a> CdMut<'a> {
         let periodic = bst.dims.periodic;
         let walls = def.lateral == Lateral::Walls;
         let floor = def.bottom == Bottom::Floor;
+        let ss = cd.solver.sleep_steps;
         let mut k = 0usize;
+        let mut nf = 0usize;
         let mut cursor = 0usize;
         let predicted = |idx: usize, x: f64, y: f64| -> DVec2 {
             let b = &bodies[idx];
@@ -221,6 +230,7 @@ impl<'a> CdMut<'a> {
             let seg0 = k;
             let di = disks[i];
             let fixed_i = bodies[i].fixed != 0;
+            let sleep_i = bodies[i].is_asleep(ss);
             let pi = predicted(i, di.x, di.y);
             let xi = DVec2::new(di.x, di.y);
             let reach = di.r + rmax + u.alert + 2.0 * disp;
@@ -238,6 +248,7 @@ impl<'a> CdMut<'a> {
                     if fixed_i && fixed_j {
                         return;
                     }
+                    let sleep_j = bodies[j].is_asleep(ss);
                     let pj = predicted(j, cj.x, cj.y);
                     let d = pi - pj;
                     let dist = d.length();
@@ -265,6 +276,7 @@ impl<'a> CdMut<'a> {
                         s.key_lo = j as u32;
                         s.key_s = key_s;
                         s.gap = gap;
+                        s.frozen = ((fixed_i || sleep_i) && (fixed_j || sleep_j)) as u32;
                         if !fixed_i {
                             // Candidate i (mobile), antagonist j; j's image sits at x_j + off.
                             s.a = i as u32;
@@ -275,7 +287,8 @@ impl<'a> CdMut<'a> {
                             s.ny = n.y;
                             s.ra = di.r;
                             s.rb = rj;
-                            s.b_mobile = !fixed_j as u32;
+                            // A sleeping antagonist acts as a fixed one.
+                            s.b_mobile = (!fixed_j && !sleep_j) as u32;
                         } else {
                             // i is fixed: j is the candidate, i's image sits at x_i - off.
                             s.a = j as u32;
@@ -300,6 +313,7 @@ impl<'a> CdMut<'a> {
                             s.key_lo = code;
                             s.key_s = 0;
                             s.gap = gap;
+                            s.frozen = sleep_i as u32;
                             s.a = i as u32;
                             s.b = code;
                             s.image = 0;
@@ -340,11 +354,23 @@ impl<'a> CdMut<'a> {
                 while cursor < prev.len() && prev[cursor].key() < key {
                     cursor += 1;
                 }
-                s.p = match prev.get(cursor) {
-                    Some(pc) if pc.key() == key && pc.i == s.a => [pc.pn, pc.pt, pc.m],
-                    _ => [0.0; 3],
+                let found = match prev.get(cursor) {
+                    Some(pc) if pc.key() == key && pc.i == s.a => Some(pc),
+                    _ => None,
                 };
-                let (im_a, ii_a) = inv_mass(cd.density, s.ra);
+                s.p = found.map_or([0.0; 3], |pc| [pc.pn, pc.pt, pc.m]);
+                if s.frozen != 0 {
+                    // Left out of the solve: the impulse and its case stay as they were.
+                    s.case = found.map_or(0, |pc| pc.case);
+                    nf += 1;
+                    continue;
+                }
+                // A sleeping candidate acts as a fixed body (its antagonist is then awake).
+                let (im_a, ii_a) = if bodies[s.a as usize].is_asleep(ss) {
+                    (0.0, 0.0)
+                } else {
+                    inv_mass(cd.density, s.ra)
+                };
                 let (im_b, ii_b) = if s.b_mobile != 0 {
                     inv_mass(cd.density, s.rb)
                 } else {
@@ -373,7 +399,39 @@ impl<'a> CdMut<'a> {
                 };
             }
         }
-        if k > cap_n { Err(k) } else { Ok(k) }
+        if k > cap_n { Err(k) } else { Ok((k, nf)) }
+    }
+
+    /// Sleeping: moves the `nf` frozen contacts among the first `n` slots to the end of the
+    /// contact list (`contacts[n - nf..n]`, in key order) and closes the gaps in the slots, so
+    /// that the solve runs on `slots[..n - nf]`, still in key order (`finish` merges the two
+    /// runs back). The previous step's list is no longer needed once `detect` has read it.
+    fn freeze(&mut self, n: usize, nf: usize) {
+        let mut ka = 0usize;
+        let mut jf = n - nf;
+        for idx in 0..n {
+            let s = &self.slots[idx];
+            if s.frozen != 0 {
+                self.contacts[jf] = CdContact {
+                    i: s.a,
+                    j: s.b,
+                    image: s.image,
+                    case: s.case,
+                    nx: s.nx,
+                    ny: s.ny,
+                    gap: s.gap,
+                    pn: s.p[0],
+                    pt: s.p[1],
+                    m: s.p[2],
+                };
+                jf += 1;
+            } else {
+                if ka != idx {
+                    self.slots[ka] = self.slots[idx];
+                }
+                ka += 1;
+            }
+        }
     }
 
     /// Velocity barrier on V_k, positions to the predicted configuration, free velocities.
@@ -382,9 +440,10 @@ impl<'a> CdMut<'a> {
         let c = (1.0 - u.theta) * u.h;
         let len = self.bed.st.len();
         let nb = self.bed.st.base_count();
+        let ss = self.st.def.solver.sleep_steps;
         for k in nb..len {
             let b = &mut self.bodies[k];
-            if b.fixed != 0 {
+            if b.fixed != 0 || b.is_asleep(ss) {
                 continue;
             }
             let (vx, vy) = cap(b.vx, b.vy, u.vmax);
@@ -588,7 +647,7 @@ impl<'a> CdMut<'a> {
         for _ in 0..iters {
             done += 1;
             for b in bodies.iter_mut() {
-                b.work = [0.0; 3];
+                b.work = [0.0; 4];
             }
             let mut ddd = 0.0;
             for s in slots.iter() {
@@ -855,6 +914,82 @@ impl<'a> CdMut<'a> {
         (kept.1, kept.2)
     }
 
+    /// Sleeping (`SolverDef::sleep_steps`, docs/cd.md §11): the balance of every mobile disk
+    /// from the step's impulses (in the bodies' scratch): e = sum of the contact impulses on it
+    /// plus its weight impulse -m g Δt ŷ, and the torque sum τ. For an awake disk e = m ΔV, the
+    /// step's change of momentum. With L the load the disk carries, the larger of m g Δt and half
+    /// the sum of the normal impulses on it, the disk is unbalanced when |e| > wake · L or
+    /// |τ| > wake · L r. A sleeping disk that is unbalanced wakes (its neighbours' impulses
+    /// changed); an awake disk at rest (|v| and |ω| r at most sleep_speed · v_max), balanced,
+    /// whose loaded contacts are all closed and none overlapping (within the touch zone),
+    /// counts one more quiet step, and falls asleep, with zero velocity, at `sleep_steps`.
+    fn update_sleep(&mut self, n: usize) {
+        let u = self.st.u;
+        let sd = self.st.def.solver;
+        let density = self.st.def.density;
+        let len = self.bed.st.len();
+        let nb = self.bed.st.base_count();
+        let disks = &*self.bed.disks;
+        let bodies = &mut self.bodies[..len];
+        // The scratch was zeroed (and marked) by `finish`.
+        for c in &self.contacts[..n] {
+            let (fx, fy) = (c.pn * c.nx - c.pt * c.ny, c.pn * c.ny + c.pt * c.nx);
+            let ra = disks[c.i as usize].r;
+            let a = &mut bodies[c.i as usize];
+            if a.fixed == 0 {
+                a.work[0] += fx;
+                a.work[1] += fy;
+                a.work[2] += c.m - ra * c.pt;
+                a.work[3] += c.pn;
+            }
+            if c.j < WALL_LEFT {
+                let rb = disks[c.j as usize].r;
+                let b = &mut bodies[c.j as usize];
+                if b.fixed == 0 {
+                    b.work[0] -= fx;
+                    b.work[1] -= fy;
+                    b.work[2] -= rb * c.pt + c.m;
+                    b.work[3] += c.pn;
+                }
+            }
+        }
+        let lim = sd.sleep_speed * u.vmax;
+        for (b, d) in bodies[nb..].iter_mut().zip(&disks[nb..len]) {
+            if b.fixed != 0 {
+                continue;
+            }
+            let (im, _) = inv_mass(density, d.r);
+            let weight = u.g * u.h / im;
+            // The load the disk carries: its weight, or half the normal impulses on it (a disk
+            // deep in the bed carries those above it), whichever is larger.
+            // (`f64::max` ignores the NaN mark: the weight is then the scale.)
+            let tol = sd.wake * weight.max(0.5 * b.work[3]);
+            let closed = !b.work[3].is_nan();
+            let (ex, ey, et) = (b.work[0], b.work[1] - weight, b.work[2]);
+            let balanced = ex * ex + ey * ey <= tol * tol && et.abs() <= tol * d.r;
+            if b.is_asleep(sd.sleep_steps) {
+                if !balanced {
+                    b.rest = 0;
+                }
+                continue;
+            }
+            let quiet = b.vx * b.vx + b.vy * b.vy <= lim * lim
+                && (b.w * d.r).abs() <= lim
+                && balanced
+                && closed;
+            if !quiet {
+                b.rest = 0;
+                continue;
+            }
+            b.rest = b.rest.saturating_add(1);
+            if b.rest >= sd.sleep_steps {
+                b.vx = 0.0;
+                b.vy = 0.0;
+                b.w = 0.0;
+            }
+        }
+    }
+
     /// Positions, angles, grid, stored contacts and statistics.
     /// Position projection (`CdDef::projection`): Gauss–Seidel sweeps over the contacts at the
     /// end-of-step positions (before wrapping, so the image offsets hold). A contact that
@@ -918,6 +1053,10 @@ impl<'a> CdMut<'a> {
                 } else {
                     (1.0, 0.0)
                 };
+                // A sleeping candidate (zero inverse mass in its slot) stays where it is.
+                if s.im_a == 0.0 && wa != 0.0 {
+                    continue;
+                }
                 let c = -gap;
                 moved = true;
                 {
@@ -943,9 +1082,14 @@ impl<'a> CdMut<'a> {
         }
     }
 
+    /// End of the step: velocities and positions of the awake disks, the projection, the
+    /// contact list (the `na` solved slots merged with the frozen contacts in
+    /// `contacts[na..n]`), sleeping, the grid and the statistics.
+    #[allow(clippy::too_many_arguments)]
     fn finish(
         &mut self,
         n: usize,
+        na: usize,
         sweeps: u32,
         outcome: Solved,
         res: f64,
@@ -966,9 +1110,10 @@ impl<'a> CdMut<'a> {
         // past a contact it was never tested against.
         let vlim = u.vmax + u.g * u.h;
         let mut clamped = 0u32;
+        let ss = self.st.def.solver.sleep_steps;
         for k in nb..len {
             let b = &mut self.bodies[k];
-            if b.fixed != 0 {
+            if b.fixed != 0 || b.is_asleep(ss) {
                 continue;
             }
             let s2 = b.vx * b.vx + b.vy * b.vy;
@@ -991,46 +1136,108 @@ impl<'a> CdMut<'a> {
             vmax2 = vmax2.max(v2).max(wr2);
         }
         if u.projection > 0.0 {
-            self.project(n);
+            self.project(na);
         }
         // Overlaps at the end of the step, before wrapping (the image offsets are still valid).
         let disks = &*self.bed.disks;
         let mut pen = 0.0f64;
         let (mut active, mut rolling) = (0u32, 0u32);
-        for (s, out) in self.slots[..n].iter().zip(self.contacts.iter_mut()) {
-            let da = disks[s.a as usize];
-            let gap = match s.b {
-                WALL_LEFT => da.x - da.r,
-                WALL_RIGHT => width - da.x - da.r,
-                FLOOR => da.y - da.r,
-                b => {
-                    let db = disks[b as usize];
-                    let dx = da.x - (db.x + s.off);
-                    let dy = da.y - db.y;
-                    libm::sqrt(dx * dx + dy * dy) - da.r - db.r
-                }
+        // Merge of the solved slots (key order) with the frozen contacts (key order, in
+        // `contacts[na..n]`): output position o = ia + (jf - na) <= jf, so no frozen contact is
+        // overwritten before it is read. Without sleeping na = n and this is a copy.
+        // Sleeping: the bodies' scratch collects the balance (`update_sleep`); a loaded contact
+        // the projection has not closed yet, or an overlap, marks both its disks as not ready
+        // to sleep (NaN in the load sum), so that a sleeping disk's contacts are closed ones.
+        if ss > 0 {
+            for b in self.bodies[nb..len].iter_mut() {
+                b.work = [0.0; 4];
+            }
+        }
+        let touch = u.touch;
+        let mut jf = na;
+        let mut ia = 0usize;
+        for o in 0..n {
+            let take_slot = ia < na && {
+                let s = &self.slots[ia];
+                jf >= n || slot_key(s) < self.contacts[jf].key()
             };
-            pen = pen.max(-gap);
-            let [pn, pt, m] = s.p;
-            if pn > 0.0 {
-                active += 1;
-                let bound = s.law.k_roll * pn;
-                if bound.is_finite() && m.abs() >= (1.0 - 1e-9) * bound {
-                    rolling += 1;
+            let out = if take_slot {
+                let s = &self.slots[ia];
+                ia += 1;
+                let da = disks[s.a as usize];
+                let gap = match s.b {
+                    WALL_LEFT => da.x - da.r,
+                    WALL_RIGHT => width - da.x - da.r,
+                    FLOOR => da.y - da.r,
+                    b => {
+                        let db = disks[b as usize];
+                        let dx = da.x - (db.x + s.off);
+                        let dy = da.y - db.y;
+                        libm::sqrt(dx * dx + dy * dy) - da.r - db.r
+                    }
+                };
+                pen = pen.max(-gap);
+                let [pn, pt, m] = s.p;
+                if ss > 0 {
+                    // Not ready to sleep: a loaded contact still open, or any overlap beyond
+                    // the touch zone (a frozen contact is never projected).
+                    let rr = s.ra + if s.rb > 0.0 { s.rb } else { s.ra };
+                    if (pn > 0.0 && gap > touch * rr) || gap < -touch * rr {
+                        self.bodies[s.a as usize].work[3] = f64::NAN;
+                        if s.b < WALL_LEFT {
+                            self.bodies[s.b as usize].work[3] = f64::NAN;
+                        }
+                    }
+                }
+                if pn > 0.0 {
+                    active += 1;
+                    let bound = s.law.k_roll * pn;
+                    if bound.is_finite() && m.abs() >= (1.0 - 1e-9) * bound {
+                        rolling += 1;
+                    }
+                }
+                CdContact {
+                    i: s.a,
+                    j: s.b,
+                    image: s.image,
+                    case: s.case,
+                    nx: s.nx,
+                    ny: s.ny,
+                    gap: s.gap,
+                    pn,
+                    pt,
+                    m,
+                }
+            } else {
+                // Frozen: both bodies unmoved, so the gap is the detected one.
+                let c = self.contacts[jf];
+                jf += 1;
+                pen = pen.max(-c.gap);
+                if c.pn > 0.0 {
+                    active += 1;
+                    let ra = disks[c.i as usize].r;
+                    let rb = if c.j < WALL_LEFT {
+                        disks[c.j as usize].r
+                    } else {
+                        0.0
+                    };
+                    let bound = law_for(&self.st.def, &u, c.j, ra, rb).k_roll * c.pn;
+                    if bound.is_finite() && c.m.abs() >= (1.0 - 1e-9) * bound {
+                        rolling += 1;
+                    }
+                }
+                c
+            };
+            self.contacts[o] = out;
+        }
+        if ss > 0 {
+            self.update_sleep(n);
+        } else {
+            for b in self.bodies[nb..len].iter_mut() {
+                if b.rest != 0 {
+                    b.rest = 0;
                 }
             }
-            *out = CdContact {
-                i: s.a,
-                j: s.b,
-                image: s.image,
-                case: s.case,
-                nx: s.nx,
-                ny: s.ny,
-                gap: s.gap,
-                pn,
-                pt,
-                m,
-            };
         }
         if periodic {
             for d in self.bed.disks[nb..len].iter_mut() {
@@ -1088,6 +1295,14 @@ impl<'a> CdMut<'a> {
         self.st.last = stats;
         stats
     }
+}
+
+/// The contact-list key of a slot (`CdContact::key`): (the outer index of detection, the
+/// inner index or wall code, the image as seen from the outer disk).
+#[inline]
+fn slot_key(s: &Slot) -> (u32, u32, i32) {
+    let outer = if s.b >= WALL_LEFT { s.a } else { s.a.max(s.b) };
+    (outer, s.key_lo, s.key_s)
 }
 
 /// Relaxed impulse ω P + (1 - ω) P_old projected on the admissible set of the law

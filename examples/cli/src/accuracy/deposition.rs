@@ -20,7 +20,7 @@
 
 use super::heapcd::{Cd, kerr};
 use super::plot::{Curve, color, loglog_svg, write_figure};
-use super::step::{Variant, variants};
+use super::step::{Variant, sleep_variants, variants};
 use super::{AccuracyArgs, Table, f, mean_sd_se};
 use crate::error::CliError;
 use granbed::cd::SolverDef;
@@ -298,7 +298,7 @@ pub fn run(a: &AccuracyArgs, main: bool, var: bool) -> Result<(), CliError> {
         }
     }
     if var {
-        for v in variants() {
+        for v in variants().into_iter().chain(sleep_variants()) {
             settings.push(Setting {
                 kind: "variant",
                 tol: def_tol,

@@ -77,6 +77,38 @@ pub fn variants() -> Vec<Variant> {
     ]
 }
 
+/// Deposition-only variants: sleeping on (`SolverDef::sleep_steps` 10, docs/cd.md §11) with
+/// wake thresholds 1e-3, 1e-2 and 1e-1. (In one step from a scene no disk has been quiet for
+/// ten steps, so these would repeat the default in the one-step study.)
+pub fn sleep_variants() -> Vec<Variant> {
+    vec![
+        Variant {
+            name: "sleep, wake 1e-3",
+            apply: |s| {
+                s.sleep_steps = 10;
+                s.wake = 1e-3;
+            },
+            warm: true,
+        },
+        Variant {
+            name: "sleep, wake 1e-2",
+            apply: |s| {
+                s.sleep_steps = 10;
+                s.wake = 1e-2;
+            },
+            warm: true,
+        },
+        Variant {
+            name: "sleep, wake 1e-1",
+            apply: |s| {
+                s.sleep_steps = 10;
+                s.wake = 1e-1;
+            },
+            warm: true,
+        },
+    ]
+}
+
 /// One solve of a scene.
 #[derive(Clone, Debug, Default)]
 pub struct Solve {

@@ -1,0 +1,218 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+//! Sleeping (`SolverDef::sleep_steps`, docs/cd.md §11): a settled bed falls asleep and then
+//! costs no solver work and moves not a bit; a landing disk wakes the disks it loads and the bed
+//! falls asleep again; sleeping off leaves the step exactly as it was (the sleep parameters are
+//! then never read); the contact list stays consistent with the geometry while contacts are
+//! frozen; a disk set in motion wakes; bad sleep parameters are refused.
+#![cfg(all(feature = "cd", feature = "ca"))]
+#[path = "cd_common/mod.rs"]
+mod cd_common;
+use cd_common::*;
+use granbed::{BedDef, CdDef, Error, SolverDef};
+
+fn bed_def() -> BedDef {
+    BedDef {
+        width: 8.0,
+        theta_c_deg: 30.0,
+        seed: 11,
+        ..BedDef::default()
+    }
+}
+
+fn sleeping(steps: u32) -> CdDef {
+    CdDef {
+        solver: SolverDef {
+            sleep_steps: steps,
+            tolerance: 1e-6,
+            ..SolverDef::default()
+        },
+        ..CdDef::default()
+    }
+}
+
+/// Mobile disks of the bed.
+fn mobile(h: &HeapCd) -> usize {
+    let v = h.view();
+    v.bodies().len() - v.bed().state().base_count()
+}
+
+/// Steps until every mobile disk sleeps (at most `cap` steps); returns the steps taken.
+fn until_asleep(h: &mut HeapCd, cap: usize) -> usize {
+    for k in 0..cap {
+        if h.view().asleep_count() == mobile(h) {
+            return k;
+        }
+        h.cd().step().unwrap();
+    }
+    panic!(
+        "only {} of {} disks asleep after {cap} steps",
+        h.view().asleep_count(),
+        mobile(h)
+    );
+}
+
+/// Largest overlap over the contact list, in diameters, from the positions.
+fn overlap_max(h: &HeapCd) -> f64 {
+    let v = h.view();
+    let d = v.bed().disks();
+    let w = v.bed().state().def().width;
+    let mut m = 0.0f64;
+    for c in v.contacts() {
+        if c.j >= granbed::cd::WALL_LEFT {
+            continue;
+        }
+        let (a, b) = (d[c.i as usize], d[c.j as usize]);
+        let mut dx = a.x - b.x;
+        dx -= w * (dx / w).round();
+        let gap = (dx * dx + (a.y - b.y).powi(2)).sqrt() - a.r - b.r;
+        m = m.max(-gap);
+    }
+    m
+}
+
+#[test]
+fn a_settled_bed_falls_asleep_and_then_costs_no_solve_and_moves_not_a_bit() {
+    let cd = sleeping(10);
+    let mut h = HeapCd::new(&bed_def(), &cd, 24, 0);
+    h.cd().deposit(24).unwrap();
+    until_asleep(&mut h, 2000);
+    let before = (h.view().state_hash(), h.disks.clone(), h.contacts.clone());
+    let n_contacts = h.view().contacts().len();
+    assert!(n_contacts > 24, "{n_contacts} contacts");
+    for _ in 0..1000 {
+        let s = h.cd().step().unwrap();
+        // Every contact is frozen: no sweep, the loaded contacts still reported.
+        assert_eq!(s.sweeps, 0);
+        assert_eq!(s.contacts as usize, n_contacts);
+        assert!(s.active > 0);
+        assert_eq!(s.max_speed, 0.0);
+    }
+    let v = h.view();
+    assert_eq!(v.asleep_count(), mobile(&h));
+    assert_eq!(h.disks, before.1, "positions moved");
+    // Contacts and impulses unchanged, bit for bit (only the step counter advanced).
+    assert_eq!(&h.contacts[..n_contacts], &before.2[..n_contacts]);
+    assert_ne!(v.state_hash(), before.0, "the step counter is state");
+}
+
+#[test]
+fn a_landing_disk_wakes_the_disks_it_loads_and_the_bed_sleeps_again() {
+    let cd = sleeping(10);
+    let mut h = HeapCd::new(&bed_def(), &cd, 40, 0);
+    h.cd().deposit(30).unwrap();
+    until_asleep(&mut h, 4000);
+    let asleep_before = h.view().asleep_count();
+    let k = h.cd().release().unwrap();
+    // Fall until the new disk touches and loads the bed: some sleeping disks wake.
+    let mut woke = false;
+    for _ in 0..2000 {
+        h.cd().step().unwrap();
+        if h.view().asleep_count() < asleep_before {
+            woke = true;
+            break;
+        }
+    }
+    assert!(woke, "the landing of disk {k} woke nobody");
+    until_asleep(&mut h, 4000);
+    assert!(overlap_max(&h) < 1e-3, "overlap {}", overlap_max(&h));
+    // The landed disk rests on the bed: it carries load on at least one contact.
+    let loaded = h
+        .view()
+        .contacts()
+        .iter()
+        .filter(|c| (c.i as usize == k || c.j as usize == k) && c.pn > 0.0)
+        .count();
+    assert!(loaded >= 1);
+    #[cfg(feature = "validate")]
+    granbed::validate::check_cd(&h.view()).unwrap();
+}
+
+#[test]
+fn sleeping_off_ignores_the_sleep_parameters_bit_for_bit() {
+    let def = bed_def();
+    let a = CdDef::default();
+    let mut b = CdDef::default();
+    b.solver.sleep_speed = 0.5;
+    b.solver.wake = 0.9;
+    let mut ha = HeapCd::new(&def, &a, 12, 0);
+    let mut hb = HeapCd::new(&def, &b, 12, 0);
+    ha.cd().deposit(12).unwrap();
+    hb.cd().deposit(12).unwrap();
+    assert_eq!(ha.view().state_hash(), hb.view().state_hash());
+    assert_eq!(ha.view().asleep_count(), 0);
+    assert!(ha.bodies.iter().all(|b| b.rest == 0));
+}
+
+#[test]
+fn sleeping_deposition_keeps_every_invariant_and_the_overlap_bound() {
+    // Deposition with an aggressive wake threshold: frozen contacts must stay consistent with
+    // the geometry (check_cd compares the list with a fresh detection) at every step.
+    let mut cd = sleeping(5);
+    cd.solver.wake = 1e-1;
+    cd.solver.tolerance = 1e-4;
+    let def = BedDef {
+        theta_c_deg: 50.0,
+        ..bed_def()
+    };
+    let mut h = HeapCd::new(&def, &cd, 40, 0);
+    let mut slept = 0usize;
+    for _ in 0..40 {
+        h.cd().release().unwrap();
+        for _ in 0..cd.settle.max_steps {
+            let s = h.cd().step().unwrap();
+            assert!(s.penetration_max < 1e-3, "{s:?}");
+            slept = slept.max(h.view().asleep_count());
+            #[cfg(feature = "validate")]
+            granbed::validate::check_cd(&h.view()).unwrap();
+            if h.view().state().quiet_steps() >= cd.settle.steps {
+                break;
+            }
+        }
+    }
+    assert!(slept > 20, "at most {slept} disks slept");
+    let v = h.view();
+    assert!(
+        v.bodies()
+            .iter()
+            .all(|b| b.vx.is_finite() && b.vy.is_finite() && b.w.is_finite())
+    );
+    for b in v
+        .bodies()
+        .iter()
+        .filter(|b| b.is_asleep(cd.solver.sleep_steps))
+    {
+        assert_eq!((b.vx, b.vy, b.w), (0.0, 0.0, 0.0));
+    }
+}
+
+#[test]
+fn a_disk_set_in_motion_wakes() {
+    let cd = sleeping(10);
+    let mut h = HeapCd::new(&bed_def(), &cd, 10, 0);
+    h.cd().deposit(10).unwrap();
+    until_asleep(&mut h, 2000);
+    let k = h.view().bed().state().base_count() + 9;
+    h.cd().set_velocity(k, 0.0, 1.0, 0.0).unwrap();
+    assert!(!h.view().bodies()[k].is_asleep(10));
+    let y0 = h.view().bed().disks()[k].y;
+    h.cd().step().unwrap();
+    assert!(h.view().bed().disks()[k].y > y0);
+}
+
+#[test]
+fn bad_sleep_parameters_are_refused() {
+    let def = bed_def();
+    for (speed, wake, want) in [
+        (0.0, 1e-3, Error::InvalidArgument),
+        (1.5, 1e-3, Error::InvalidArgument),
+        (f64::NAN, 1e-3, Error::NonFinite),
+        (1e-2, 0.0, Error::InvalidArgument),
+        (1e-2, 2.0, Error::InvalidArgument),
+        (1e-2, f64::INFINITY, Error::NonFinite),
+    ] {
+        let mut cd = sleeping(10);
+        cd.solver.sleep_speed = speed;
+        cd.solver.wake = wake;
+        assert_eq!(cd.validate(&def), Err(want), "{speed} {wake}");
+    }
+}
