@@ -4,7 +4,7 @@
 //! falls asleep again; sleeping off leaves the step exactly as it was (the sleep parameters are
 //! then never read); the contact list stays consistent with the geometry while contacts are
 //! frozen; a disk set in motion wakes; bad sleep parameters are refused.
-#![cfg(all(feature = "cd", feature = "ca"))]
+#![cfg(all(feature = "cd", feature = "ca", feature = "sleep"))]
 #[path = "cd_common/mod.rs"]
 mod cd_common;
 use cd_common::*;

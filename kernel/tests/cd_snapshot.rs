@@ -130,7 +130,7 @@ fn scenes() -> Vec<Scene> {
     let mut relax = vec![ResetMotion];
     relax.extend([Step; 5]);
     relax.extend([Settle(300), Relax]);
-    vec![
+    let mut v = vec![
         Scene {
             name: "deposition, periodic, base row, theta_c 30, seed 7",
             def: base,
@@ -167,17 +167,20 @@ fn scenes() -> Vec<Scene> {
             ca: 30,
             ops: relax,
         },
-        Scene {
-            // Cuts while disks sleep and wake: the rest counts and the frozen contacts are
-            // state (docs/cd.md §11).
+    ];
+    // Cuts while disks sleep and wake: the rest counts and the frozen contacts are state
+    // (docs/cd.md §11).
+    if cfg!(feature = "sleep") {
+        v.push(Scene {
             name: "deposition with sleeping (sleep_steps 3, wake 1e-2)",
             def: base,
             cd: sleeping,
             extra: 12,
             ca: 0,
             ops: sleepy,
-        },
-    ]
+        });
+    }
+    v
 }
 
 #[test]

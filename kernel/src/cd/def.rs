@@ -344,6 +344,10 @@ impl CdDef {
         if cfg!(not(feature = "sliding")) && self.mu_s != f64::INFINITY {
             return Err(Error::Unsupported);
         }
+        // Sleeping is compiled only with the `sleep` feature.
+        if cfg!(not(feature = "sleep")) && self.solver.sleep_steps != 0 {
+            return Err(Error::Unsupported);
+        }
         check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
         check(
             s.max_sweeps >= 1

@@ -625,7 +625,7 @@ fn read_body(r: &mut Reader<'_>) -> Result<Body, Error> {
         uy: r.f64()?,
         fixed: r.u32()?,
         rest: r.u32()?,
-        work: [0.0; 4],
+        work: [0.0; super::state::WORK],
     })
 }
 

@@ -41,7 +41,7 @@ pub struct Body {
     /// off). With sleeping on, the disk is asleep when `rest >= sleep_steps`.
     pub rest: u32,
     /// Solver scratch (body-space vector of the Krylov correction), meaningless outside a step.
-    pub(crate) work: [f64; 4],
+    pub(crate) work: [f64; WORK],
 }
 
 impl Body {
@@ -55,7 +55,7 @@ impl Body {
         uy: 0.0,
         fixed: 0,
         rest: 0,
-        work: [0.0; 4],
+        work: [0.0; WORK],
     };
     /// A fixed disk.
     pub const FIXED: Body = Body {
@@ -70,6 +70,9 @@ impl Body {
         sleep_steps > 0 && self.fixed == 0 && self.rest >= sleep_steps
     }
 }
+
+/// Length of a body's solver scratch: the Krylov vector, plus the load sum of sleeping.
+pub(crate) const WORK: usize = if cfg!(feature = "sleep") { 4 } else { 3 };
 
 /// Antagonist code of a contact with the left wall (x = 0).
 pub const WALL_LEFT: u32 = u32::MAX - 3;

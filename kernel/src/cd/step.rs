@@ -27,7 +27,7 @@
 
 use super::def::ClosingLaw;
 use super::local::{Block, Case, Law, residual2, solve_prepared};
-use super::state::{CdContact, CdMut, FLOOR, Slot, StepStats, WALL_LEFT, WALL_RIGHT};
+use super::state::{CdContact, CdMut, FLOOR, Slot, StepStats, WALL_LEFT, WALL_RIGHT, WORK};
 use crate::def::{Bottom, Lateral};
 use crate::error::Error;
 use crate::geometry::{wrap, wrap_pos};
@@ -170,6 +170,7 @@ impl<'a> CdMut<'a> {
         };
         // Sleeping: the `nf` frozen contacts (both bodies fixed or asleep) leave the slots; the
         // solve runs on the first `na`.
+        let nf = if cfg!(feature = "sleep") { nf } else { 0 };
         let na = n - nf;
         if nf > 0 {
             self.freeze(n, nf);
@@ -213,7 +214,7 @@ impl<'a> CdMut<'a> {
         let periodic = bst.dims.periodic;
         let walls = def.lateral == Lateral::Walls;
         let floor = def.bottom == Bottom::Floor;
-        let ss = cd.solver.sleep_steps;
+        let ss = sleep_steps(&cd);
         let mut k = 0usize;
         let mut nf = 0usize;
         let mut cursor = 0usize;
@@ -440,7 +441,7 @@ impl<'a> CdMut<'a> {
         let c = (1.0 - u.theta) * u.h;
         let len = self.bed.st.len();
         let nb = self.bed.st.base_count();
-        let ss = self.st.def.solver.sleep_steps;
+        let ss = sleep_steps(&self.st.def);
         for k in nb..len {
             let b = &mut self.bodies[k];
             if b.fixed != 0 || b.is_asleep(ss) {
@@ -647,7 +648,7 @@ impl<'a> CdMut<'a> {
         for _ in 0..iters {
             done += 1;
             for b in bodies.iter_mut() {
-                b.work = [0.0; 4];
+                b.work = [0.0; WORK];
             }
             let mut ddd = 0.0;
             for s in slots.iter() {
@@ -923,6 +924,7 @@ impl<'a> CdMut<'a> {
     /// changed); an awake disk at rest (|v| and |ω| r at most sleep_speed · v_max), balanced,
     /// whose loaded contacts are all closed and none overlapping (within the touch zone),
     /// counts one more quiet step, and falls asleep, with zero velocity, at `sleep_steps`.
+    #[cfg(feature = "sleep")]
     fn update_sleep(&mut self, n: usize) {
         let u = self.st.u;
         let sd = self.st.def.solver;
@@ -1110,7 +1112,7 @@ impl<'a> CdMut<'a> {
         // past a contact it was never tested against.
         let vlim = u.vmax + u.g * u.h;
         let mut clamped = 0u32;
-        let ss = self.st.def.solver.sleep_steps;
+        let ss = sleep_steps(&self.st.def);
         for k in nb..len {
             let b = &mut self.bodies[k];
             if b.fixed != 0 || b.is_asleep(ss) {
@@ -1150,17 +1152,21 @@ impl<'a> CdMut<'a> {
         // to sleep (NaN in the load sum), so that a sleeping disk's contacts are closed ones.
         if ss > 0 {
             for b in self.bodies[nb..len].iter_mut() {
-                b.work = [0.0; 4];
+                b.work = [0.0; WORK];
             }
         }
+        #[cfg(feature = "sleep")]
         let touch = u.touch;
         let mut jf = na;
         let mut ia = 0usize;
         for o in 0..n {
-            let take_slot = ia < na && {
-                let s = &self.slots[ia];
-                jf >= n || slot_key(s) < self.contacts[jf].key()
-            };
+            // (Without the `sleep` feature there are no frozen contacts: a constant, so that the
+            // merge compiles to the copy.)
+            let take_slot = !cfg!(feature = "sleep")
+                || (ia < na && {
+                    let s = &self.slots[ia];
+                    jf >= n || slot_key(s) < self.contacts[jf].key()
+                });
             let out = if take_slot {
                 let s = &self.slots[ia];
                 ia += 1;
@@ -1178,6 +1184,7 @@ impl<'a> CdMut<'a> {
                 };
                 pen = pen.max(-gap);
                 let [pn, pt, m] = s.p;
+                #[cfg(feature = "sleep")]
                 if ss > 0 {
                     // Not ready to sleep: a loaded contact still open, or any overlap beyond
                     // the touch zone (a frozen contact is never projected).
@@ -1231,6 +1238,7 @@ impl<'a> CdMut<'a> {
             self.contacts[o] = out;
         }
         if ss > 0 {
+            #[cfg(feature = "sleep")]
             self.update_sleep(n);
         } else {
             for b in self.bodies[nb..len].iter_mut() {
@@ -1294,6 +1302,17 @@ impl<'a> CdMut<'a> {
         }
         self.st.last = stats;
         stats
+    }
+}
+
+/// `SolverDef::sleep_steps`, or 0 (sleeping off) in a build without the `sleep` feature, where
+/// the constant lets the compiler drop the sleeping code from the step.
+#[inline(always)]
+fn sleep_steps(d: &super::def::CdDef) -> u32 {
+    if cfg!(feature = "sleep") {
+        d.solver.sleep_steps
+    } else {
+        0
     }
 }
 
