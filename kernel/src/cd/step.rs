@@ -413,18 +413,7 @@ impl<'a> CdMut<'a> {
         for idx in 0..n {
             let s = &self.slots[idx];
             if s.frozen != 0 {
-                self.contacts[jf] = CdContact {
-                    i: s.a,
-                    j: s.b,
-                    image: s.image,
-                    case: s.case,
-                    nx: s.nx,
-                    ny: s.ny,
-                    gap: s.gap,
-                    pn: s.p[0],
-                    pt: s.p[1],
-                    m: s.p[2],
-                };
+                self.contacts[jf] = slot_contact(s);
                 jf += 1;
             } else {
                 if ka != idx {
@@ -1183,7 +1172,7 @@ impl<'a> CdMut<'a> {
                     }
                 };
                 pen = pen.max(-gap);
-                let [pn, pt, m] = s.p;
+                let [pn, _, m] = s.p;
                 #[cfg(feature = "sleep")]
                 if ss > 0 {
                     // Not ready to sleep: a loaded contact still open, or any overlap beyond
@@ -1203,18 +1192,7 @@ impl<'a> CdMut<'a> {
                         rolling += 1;
                     }
                 }
-                CdContact {
-                    i: s.a,
-                    j: s.b,
-                    image: s.image,
-                    case: s.case,
-                    nx: s.nx,
-                    ny: s.ny,
-                    gap: s.gap,
-                    pn,
-                    pt,
-                    m,
-                }
+                slot_contact(s)
             } else {
                 // Frozen: both bodies unmoved, so the gap is the detected one.
                 let c = self.contacts[jf];
@@ -1313,6 +1291,23 @@ fn sleep_steps(d: &super::def::CdDef) -> u32 {
         d.solver.sleep_steps
     } else {
         0
+    }
+}
+
+/// The stored contact of a slot: indices, frame, detection gap, impulse and case.
+#[inline]
+fn slot_contact(s: &Slot) -> CdContact {
+    CdContact {
+        i: s.a,
+        j: s.b,
+        image: s.image,
+        case: s.case,
+        nx: s.nx,
+        ny: s.ny,
+        gap: s.gap,
+        pn: s.p[0],
+        pt: s.p[1],
+        m: s.p[2],
     }
 }
 
