@@ -216,3 +216,29 @@ fn bad_sleep_parameters_are_refused() {
         assert_eq!(cd.validate(&def), Err(want), "{speed} {wake}");
     }
 }
+
+#[test]
+fn lowering_sleep_steps_mid_run_stops_the_disks_it_puts_to_sleep() {
+    // Disks counting quiet steps towards 40 are asleep at once under 2: the next step must stop
+    // them (a sleeping disk is at rest), and the run goes on within the overlap bound.
+    let cd = sleeping(40);
+    let mut h = HeapCd::new(&bed_def(), &cd, 20, 0);
+    h.cd().deposit(20).unwrap();
+    let counting = h
+        .view()
+        .bodies()
+        .iter()
+        .filter(|b| b.fixed == 0 && b.rest >= 2)
+        .count();
+    assert!(counting > 0);
+    let mut lower = cd.solver;
+    lower.sleep_steps = 2;
+    h.cst.set_solver(lower).unwrap();
+    let s = h.cd().step().unwrap();
+    assert!(s.penetration_max < 1e-3);
+    let v = h.view();
+    assert!(v.asleep_count() > 0);
+    for b in v.bodies().iter().filter(|b| b.is_asleep(2)) {
+        assert_eq!((b.vx, b.vy, b.w), (0.0, 0.0, 0.0));
+    }
+}

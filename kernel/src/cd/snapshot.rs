@@ -492,10 +492,7 @@ fn parse(bytes: &[u8]) -> Result<Parsed, Error> {
             && b.fixed <= 1
             && (b.fixed == 0 || b.rest == 0)
             && (i >= bed.n_base as usize || b.fixed == 1)
-            && (b.fixed == 0 || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0))
-            // A sleeping disk is at rest.
-            && (!b.is_asleep(cd_def.solver.sleep_steps)
-                || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0));
+            && (b.fixed == 0 || (b.vx == 0.0 && b.vy == 0.0 && b.w == 0.0));
         if !ok {
             return Err(bad);
         }

@@ -433,7 +433,15 @@ impl<'a> CdMut<'a> {
         let ss = sleep_steps(&self.st.def);
         for k in nb..len {
             let b = &mut self.bodies[k];
-            if b.fixed != 0 || b.is_asleep(ss) {
+            if b.fixed != 0 {
+                continue;
+            }
+            if b.is_asleep(ss) {
+                // At rest. (A disk can be asleep with a small velocity only after the sleep
+                // parameters changed under it, `CdState::set_solver`: it stops here.)
+                b.vx = 0.0;
+                b.vy = 0.0;
+                b.w = 0.0;
                 continue;
             }
             let (vx, vy) = cap(b.vx, b.vy, u.vmax);
