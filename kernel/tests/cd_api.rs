@@ -139,6 +139,28 @@ fn bad_disks_and_velocities_are_refused() {
         c.set_velocity(m, f64::INFINITY, 0.0, 0.0),
         Err(Error::NonFinite)
     );
+    // Speeds beyond SET_SPEED_MAX v_max (fuzz finding F20: a spin of 1e200 rad/s overflowed
+    // the kinetic energy and the impulses), component-wise or as a norm, and spins: refused,
+    // nothing changed; at the bound: accepted.
+    let vmax = c.state().v_max_bed();
+    let lim = granbed::cd::SET_SPEED_MAX * vmax;
+    let h0 = c.as_ref().state_hash();
+    for (vx, vy, w) in [
+        (1e200, 0.0, 0.0),
+        (0.0, -1.01 * lim, 0.0),
+        (0.8 * lim, 0.8 * lim, 0.0),
+        (0.0, 0.0, 1e200),
+        (0.0, 0.0, -2.1 * lim),
+    ] {
+        assert_eq!(
+            c.set_velocity(m, vx, vy, w),
+            Err(Error::InvalidArgument),
+            "{vx} {vy} {w}"
+        );
+        assert_eq!(c.as_ref().state_hash(), h0);
+    }
+    c.set_velocity(m, 0.0, 0.0, 1.9 * lim).unwrap();
+    c.set_velocity(m, 0.0, 0.0, 0.0).unwrap();
     assert_eq!(
         c.add_disk(5.0, 3.0, 0.5, false),
         Err(Error::CapacityExceeded)

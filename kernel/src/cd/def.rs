@@ -74,6 +74,12 @@ pub const RELAXATION_MAX: f64 = 1.9;
 /// a gap of 1.8e308 put a disk at y = f64::MAX and overflowed the row index of a column scan).
 pub const RELEASE_GAP_MAX: f64 = 1.0e3;
 
+/// Largest speed `CdMut::set_velocity` accepts, as a multiple of v_max, for |v| and for |ω| r:
+/// far above anything a step produces (the velocity barrier caps |v| at v_max at the start of
+/// every step), and small enough that kinetic energies and impulses stay finite (fuzz finding
+/// F20: ω = 1e200 rad/s overflowed the kinetic energy and the contact impulses).
+pub const SET_SPEED_MAX: f64 = 1.0e6;
+
 /// Largest position-projection band [`CdDef::projection`] accepts, relative to r_a + r_b.
 pub const PROJECTION_MAX: f64 = 0.1;
 

@@ -625,13 +625,23 @@ impl<'a> CdMut<'a> {
         Ok(k)
     }
 
-    /// Sets the velocity (d/s) and angular velocity (rad/s) of mobile disk `k`.
+    /// Sets the velocity (d/s) and angular velocity (rad/s) of mobile disk `k`; |v| and |ω| r
+    /// at most [`SET_SPEED_MAX`](super::def::SET_SPEED_MAX) v_max (`InvalidArgument`
+    /// otherwise).
     pub fn set_velocity(&mut self, k: usize, vx: f64, vy: f64, w: f64) -> Result<(), Error> {
         if !(vx.is_finite() && vy.is_finite() && w.is_finite()) {
             return Err(Error::NonFinite);
         }
         self.sync_bodies();
         if k >= self.st.bodies_len as usize || self.bodies[k].fixed != 0 {
+            return Err(Error::InvalidArgument);
+        }
+        let lim = super::def::SET_SPEED_MAX * self.st.u.vmax;
+        let r = self.bed.disks[k].r;
+        // Component-wise first, so that the squares cannot overflow.
+        if !(vx.abs() <= lim && vy.abs() <= lim && vx * vx + vy * vy <= lim * lim)
+            || !((w * r).abs() <= lim)
+        {
             return Err(Error::InvalidArgument);
         }
         let b = &mut self.bodies[k];
