@@ -638,10 +638,12 @@ impl<'a> CdMut<'a> {
         }
         let lim = super::def::SET_SPEED_MAX * self.st.u.vmax;
         let r = self.bed.disks[k].r;
-        // Component-wise first, so that the squares cannot overflow.
-        if !(vx.abs() <= lim && vy.abs() <= lim && vx * vx + vy * vy <= lim * lim)
-            || !((w * r).abs() <= lim)
-        {
+        // Component-wise first, so that the squares cannot overflow (the values are finite).
+        let ok = vx.abs() <= lim
+            && vy.abs() <= lim
+            && vx * vx + vy * vy <= lim * lim
+            && (w * r).abs() <= lim;
+        if !ok {
             return Err(Error::InvalidArgument);
         }
         let b = &mut self.bodies[k];
