@@ -162,6 +162,10 @@ fn sleeping_deposition_keeps_every_invariant_and_the_overlap_bound() {
             let s = h.cd().step().unwrap();
             assert!(s.penetration_max < 1e-3, "{s:?}");
             slept = slept.max(h.view().asleep_count());
+            // Plain data: a bed equals its copy (fuzz finding F21: a NaN mark left in the
+            // bodies' scratch made `Body == Body` false).
+            let copy = h.bodies.clone();
+            assert!(h.bodies == copy, "bodies differ from their copy");
             #[cfg(feature = "validate")]
             granbed::validate::check_cd(&h.view()).unwrap();
             if h.view().state().quiet_steps() >= cd.settle.steps {

@@ -961,9 +961,9 @@ impl<'a> CdMut<'a> {
             let weight = u.g * u.h / im;
             // The load the disk carries: its weight, or half the normal impulses on it (a disk
             // deep in the bed carries those above it), whichever is larger.
-            // (`f64::max` ignores the NaN mark: the weight is then the scale.)
+            // (Under the −∞ mark the weight is the scale.)
             let tol = sd.wake * weight.max(0.5 * b.work[3]);
-            let closed = !b.work[3].is_nan();
+            let closed = b.work[3] != f64::NEG_INFINITY;
             let (ex, ey, et) = (b.work[0], b.work[1] - weight, b.work[2]);
             let balanced = ex * ex + ey * ey <= tol * tol && et.abs() <= tol * d.r;
             if b.is_asleep(sd.sleep_steps) {
@@ -1146,7 +1146,9 @@ impl<'a> CdMut<'a> {
         // overwritten before it is read. Without sleeping na = n and this is a copy.
         // Sleeping: the bodies' scratch collects the balance (`update_sleep`); a loaded contact
         // the projection has not closed yet, or an overlap, marks both its disks as not ready
-        // to sleep (NaN in the load sum), so that a sleeping disk's contacts are closed ones.
+        // to sleep (−∞ in the load sum, which the normal impulses added to it keep; not NaN,
+        // which would make the scratch, and so `Body`'s `==`, differ from itself), so that a
+        // sleeping disk's contacts are closed ones.
         if ss > 0 {
             for b in self.bodies[nb..len].iter_mut() {
                 b.work = [0.0; WORK];
@@ -1187,9 +1189,9 @@ impl<'a> CdMut<'a> {
                     // the touch zone (a frozen contact is never projected).
                     let rr = s.ra + if s.rb > 0.0 { s.rb } else { s.ra };
                     if (pn > 0.0 && gap > touch * rr) || gap < -touch * rr {
-                        self.bodies[s.a as usize].work[3] = f64::NAN;
+                        self.bodies[s.a as usize].work[3] = f64::NEG_INFINITY;
                         if s.b < WALL_LEFT {
-                            self.bodies[s.b as usize].work[3] = f64::NAN;
+                            self.bodies[s.b as usize].work[3] = f64::NEG_INFINITY;
                         }
                     }
                 }
