@@ -1362,6 +1362,9 @@ pub extern "C" fn gb_cd_def_default() -> GbCdDef {
             projection: 0.0,
             projection_sweeps: 0,
             closing: 0,
+            sleep_speed: 0.0,
+            wake: 0.0,
+            sleep_steps: 0,
             cookie: 0,
         }
     }
