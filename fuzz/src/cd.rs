@@ -502,9 +502,9 @@ pub fn cd(data: &[u8]) {
         match r {
             Ok(()) => {}
             // A disk the harness forced into another may leave an overlap the step cannot
-            // remove, or (open finding F19, docs/reliability.md) be pushed out by the
-            // projection farther than the contact list's margin: the step reports it.
-            Err(Error::Invariant(Invariant::Overlap | Invariant::Contacts)) if forced_overlap => {
+            // remove at once (the projection moves no disk beyond the step's travel: F19,
+            // docs/reliability.md): the step reports it.
+            Err(Error::Invariant(Invariant::Overlap)) if forced_overlap => {
                 return;
             }
             Err(Error::Invariant(i)) => panic!("op {op}: invariant {i:?} broken"),

@@ -577,24 +577,24 @@ fn f12_coarse_step_overlap_is_fixed() {
     granbed_fuzz::cd::cd(&fs::read(p).expect("input"));
 }
 
-/// Fuzz finding F19 (`cd` target, session 4, a random-seed run, 1 621 executions), **open**:
-/// the harness places a disk with `add_disk` half a diameter into two base disks (the kernel
+/// Fuzz finding F19 (`cd` target, session 4, a random-seed run, 1 621 executions), **fixed**:
+/// the harness placed a disk with `add_disk` half a diameter into two base disks (the kernel
 /// does not check overlaps there, so that hand-built scenes can start overlapped); the next
-/// step's position projection removes the overlap in one step, moving disks by far more than
-/// the per-step travel that `validate::check_cd` assumes when it requires every pair within
-/// `alert - travel` to be in the contact list, and `check_cd` reports `Invariant(Contacts)`.
-/// The missing pair carried no impulse (it was not detected at the start of the step), so the
-/// forces read back are right; the invariant's bound is what is wrong for such moves.
-/// Candidate fixes (docs/reliability.md, F19): bound the projection's move per step by the
-/// contact margin (deep overlaps then go out over several steps, as with the push-out), or
-/// refuse an `add_disk` that overlaps beyond that margin. Input: `fuzz/known/cd/`.
+/// step's position projection removed the overlap in one step, moving disks by far more than
+/// the per-step travel θ h (v_max + g h) for which the contact list is complete, and
+/// `check_cd` reported `Invariant(Contacts)`: a disk so moved could have been pushed into a
+/// pair that was never tested. Fixed (session 6) by the projection's travel budget
+/// (`kernel/src/cd/step.rs`, `project`): no disk ends a step farther than that travel from
+/// its predicted position, and a deep overlap goes out over several steps. While it is deeper
+/// than `validate::CD_OVERLAP_TOL` the validated step reports `Invariant(Overlap)` (the scene
+/// was placed invalid), never `Invariant(Contacts)`; then every invariant holds. Input:
+/// `fuzz/regressions/cd/f19-projection-move-beyond-contact-margin`.
 #[test]
-#[ignore = "open finding F19 (docs/reliability.md)"]
 fn f19_deep_placed_overlap_keeps_the_contact_list_consistent() {
-    use kernel::{BedDef, CdDef};
-    // The scene of the saved input (`fuzz/known/cd/`), without the harness: the default
-    // width-8 bed of seed 7, one CA disk, d = 1 cm, and a disk placed at (0, 0), half a
-    // diameter into base disks 0 and 7.
+    use kernel::{BedDef, CdDef, Error, Invariant};
+    // The scene of the saved input, without the harness: the default width-8 bed of seed 7,
+    // one CA disk, d = 1 cm, and a disk placed at (0, 0), half a diameter into base disks 0
+    // and 7.
     let def = BedDef {
         width: 8.0,
         seed: 7,
@@ -607,10 +607,28 @@ fn f19_deep_placed_overlap_keeps_the_contact_list_consistent() {
     let mut scene = cd_scene(&def, &cd, def.base_count() + 4, 1).unwrap();
     let mut c = scene.cd();
     c.add_disk(0.0, 0.0, 0.5, false).unwrap();
-    for k in 0..5 {
-        assert!(c.step().is_ok(), "step {k}");
-        assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()), "step {k}");
+    let mut deep = 0;
+    for k in 0..60 {
+        let r = c.step();
+        let pen = c.as_ref().state().last_step().penetration_max;
+        match r {
+            Ok(_) => assert_eq!(kernel::validate::check_cd(&c.as_ref()), Ok(()), "step {k}"),
+            Err(Error::Invariant(Invariant::Overlap)) => {
+                // Only in the first steps, while the placed overlap goes out.
+                assert_eq!(deep, k, "step {k}: an overlap came back ({pen})");
+                deep += 1;
+            }
+            Err(e) => panic!("step {k}: {e:?} (overlap {pen})"),
+        }
     }
+    // At most 0.095 d of travel per disk and step here, and the disk, wedged level between
+    // two base disks, has nowhere to go along the two centre lines: it slips out below the
+    // base row after about twenty steps (the unbounded projection had moved it half a
+    // diameter in the first step). The last third of the run is clean.
+    assert!(
+        (1..40).contains(&deep),
+        "{deep} steps beyond the overlap tolerance"
+    );
 }
 
 /// Fuzz finding F13 (`cd_abi` target, second run, 1 865 executions), **fixed**: a valid

@@ -182,10 +182,11 @@ fn bad(i: Invariant) -> Error {
 ///   a disk or a wall or floor the bed has, its image in {-1, 0, 1}, its normal a unit vector,
 ///   its detection gap within the alert distance, keys strictly increasing (the sorted list the
 ///   warm start merges), and every pair of disks (not both fixed), every disk and wall, every
-///   disk and floor whose gap is at most the sure distance `alert − 2 θ h (v_max + g h)` in the
-///   list. (A pair missing from the list had a gap above the alert distance at the step's
-///   detection configuration, and no disk moves more than θ h (v_max + g h) from there to the
-///   end of the step: `docs/cd.md` §3.)
+///   disk and floor whose gap is at most the sure distance
+///   `alert − 2 (θ h (v_max + g h) + alert_margin / 4)` in the list. (A pair missing from the
+///   list had a gap above the alert distance at the step's detection configuration, and no
+///   disk moves more than θ h (v_max + g h) by its velocity and `alert_margin / 4` by the
+///   position projection from there to the end of the step: `docs/cd.md` §3.)
 /// - **Cone**: P_n >= 0; P_n = 0 ⇒ P_t = M = 0; |M| <= mu_r ρ P_n (1 + [`CONE_TOL`]) (0 for
 ///   walls, unbounded for the floor); |P_t| <= mu_s P_n (1 + [`CONE_TOL`]) for finite mu_s
 ///   (walls are frictionless, mu_s = 0).
@@ -302,7 +303,10 @@ pub fn check_cd(cd: &crate::cd::CdRef<'_>) -> Result<(), Error> {
     let u_g = cst.gravity_bed();
     let h = cdef.dt;
     let vlim = cst.v_max_bed() + u_g * h;
-    let sure = alert - 2.0 * cdef.theta * h * vlim - 1e-9;
+    // Two disks each move at most θ h vlim by their velocities and `projection_slack` by the
+    // position projection from the configuration the list was built on.
+    let sure =
+        alert - 2.0 * (cdef.theta * h * vlim + crate::cd::def::projection_slack(cdef)) - 1e-9;
     let rmax = def.max_radius();
     // In a bed about two contact distances wide, a pair's nearest image can change between
     // the detection and the end of the step: there any image of the pair counts.

@@ -124,3 +124,60 @@ fn a_bed_at_rest_creeps_no_more_than_the_solver_tolerance_allows() {
         "a bed at rest moved {moved:.3e} d in {steps} steps (bound {bound:.3e})"
     );
 }
+
+/// The projection's travel budget (fuzz finding F19, docs/cd.md §3 step 6): a disk placed
+/// deep into others with `add_disk` is pushed out over several steps, and in no step does any
+/// disk move farther than the step's own travel, (1 − θ) Δt v_max + θ Δt (v_max + g Δt), plus
+/// a quarter of the alert margin. (Without the budget the first step moved the disks by the
+/// whole overlap, into pairs the contact list had never tested.)
+#[test]
+#[cfg_attr(miri, ignore = "a CD deposition and 60 steps")]
+fn a_deep_placed_overlap_goes_out_within_the_travel_budget() {
+    let cd = CdDef::default();
+    let mut h = HeapCd::new(&bed(30.0, 5), &cd, 26, 0);
+    h.cd().deposit(25).unwrap();
+    for _ in 0..100 {
+        h.cd().step().unwrap();
+    }
+    // Half a diameter into the highest disk, from above.
+    let top = *h
+        .view()
+        .bed()
+        .disks()
+        .iter()
+        .max_by(|a, b| a.y.total_cmp(&b.y))
+        .unwrap();
+    h.cd().add_disk(top.x, top.y + 0.5, 0.5, false).unwrap();
+    let (g, v) = (cd.gravity / cd.diameter_m, cd.v_max / cd.diameter_m);
+    let travel = (1.0 - cd.theta) * cd.dt * v + cd.theta * cd.dt * (v + g * cd.dt);
+    let bound = travel + 0.25 * cd.alert_margin + 1e-12;
+    let (mut first_clean, mut worst) = (None, 0.0f64);
+    for k in 0..60 {
+        let before: Vec<(f64, f64)> = h.bodies.iter().map(|b| (b.ux, b.uy)).collect();
+        let s = h.cd().step().unwrap();
+        for (b, (x, y)) in h.bodies.iter().zip(&before) {
+            let m = ((b.ux - x).powi(2) + (b.uy - y).powi(2)).sqrt();
+            worst = worst.max(m);
+            assert!(
+                m <= bound,
+                "step {k}: a disk moved {m:.4} d (bound {bound:.4} d)"
+            );
+        }
+        // Every invariant holds but the overlap, while it is deeper than the tolerance.
+        match granbed::validate::check_cd(&h.view()) {
+            Ok(()) => {}
+            Err(granbed::Error::Invariant(granbed::Invariant::Overlap))
+                if s.penetration_max > 0.1 => {}
+            other => panic!("step {k}: {other:?}, overlap {:.4} d", s.penetration_max),
+        }
+        if s.penetration_max < 1e-3 && first_clean.is_none() {
+            first_clean = Some(k);
+        }
+    }
+    // The overlap (0.5 d) needs several steps at 0.095 d per disk and step; then it is gone.
+    let k = first_clean.expect("the overlap never went out");
+    assert!(
+        k >= 2,
+        "out in {k} steps (largest move {worst:.4} d): the budget did not bind"
+    );
+}

@@ -308,9 +308,19 @@ fn the_step_hook_names_the_broken_invariant() {
     t.disks[k].x = x;
     t.disks[k].y = y + 0.5;
     rebuild_grid(&mut t);
-    // The default step's position projection removes it (docs/cd.md §3 step 6) ...
+    // The default step's position projection removes it (docs/cd.md §3 step 6) over a few
+    // steps, as fast as the travel budget lets it (fuzz finding F19): the hook names the
+    // overlap while it is deeper than the tolerance, and then never again ...
     let mut fixed = t.clone();
-    assert_eq!(fixed.cd().step().map(|_| ()), Ok(()));
+    let mut deep = 0;
+    for k in 0..30 {
+        match fixed.cd().step().map(|_| ()) {
+            Ok(()) => {}
+            Err(Error::Invariant(Invariant::Overlap)) if deep == k => deep += 1,
+            other => panic!("step {k}: {other:?} after {deep} steps with the overlap"),
+        }
+    }
+    assert!((1..10).contains(&deep), "{deep} steps");
     // ... the velocity-only step (projection off) cannot, and the hook names it.
     let def = *t.cst.def();
     t.cst

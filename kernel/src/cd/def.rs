@@ -455,6 +455,14 @@ impl Units {
     }
 }
 
+/// How far the position projection may move a disk beyond the step's own travel
+/// θ h (v_max + g h) from its predicted position, d: a quarter of the alert margin
+/// (`CdDef::alert_margin`), so that two disks so moved stay half the margin inside the alert
+/// distance the contact list was built with (`step.rs`, `project`; `validate::check_cd`).
+pub(crate) fn projection_slack(cd: &CdDef) -> f64 {
+    0.25 * cd.alert_margin
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1006,6 +1006,24 @@ impl<'a> CdMut<'a> {
         let u = self.st.u;
         let width = self.bed.st.def.width;
         let cap = u64::from(self.st.def.solver.projection_sweeps);
+        // Travel budget (fuzz finding F19): the contact list holds every pair within the alert
+        // distance on the predicted configuration X_pred, and the velocities move no disk
+        // farther than θ h (v_max + g h) from X_pred (design note §2). The projection adds at
+        // most `projection_slack` (a quarter of the alert margin) to that: the bodies' scratch
+        // holds each disk's displacement from X_pred (θ h V_{k+1} so far), and a correction
+        // that would carry a disk out of that ball is cut to its boundary. So the projection
+        // never pushes a disk into a pair it was not tested against, and `validate::check_cd`
+        // knows how far the list is complete. What is left of a deep overlap (one placed by
+        // `CdMut::add_disk`, say) goes out over the next steps, like the cap on position
+        // corrections in Box2D v2 (`b2_maxLinearCorrection`).
+        let th = u.theta * u.h;
+        let reach = th * (u.vmax + u.g * u.h) + super::def::projection_slack(&self.st.def);
+        let reach2 = reach * reach * (1.0 + 1e-9);
+        let len = self.bed.st.len();
+        for b in self.bodies[..len].iter_mut() {
+            b.work[0] = th * b.vx;
+            b.work[1] = th * b.vy;
+        }
         // Closing and overlap sweeps first; then, if they did not settle, up to
         // OVERLAP_SWEEPS_PER_CLOSING times as many sweeps that only remove overlaps, so that
         // non-penetration has the last word. (In u64: the bound overflowed u32 for a cap near
@@ -1056,23 +1074,60 @@ impl<'a> CdMut<'a> {
                 if s.im_a == 0.0 && wa != 0.0 {
                     continue;
                 }
-                let c = -gap;
+                // The pair moves apart (an overlap) or together (a closing gap) by |gap|: disk
+                // a by `ma` along `dir`, disk b by `mb` against it; cut to the travel budget.
+                let c = gap.abs();
+                let (dx, dy) = if gap < 0.0 { (nx, ny) } else { (-nx, -ny) };
+                let (mut ma, mut mb) = (wa * c, if s.b_mobile != 0 { wb * c } else { 0.0 });
+                let ba = &self.bodies[s.a as usize];
+                let fits_a = ma == 0.0 || fits(ba, ma * dx, ma * dy, reach2);
+                let fits_b =
+                    mb == 0.0 || fits(&self.bodies[s.b as usize], -mb * dx, -mb * dy, reach2);
+                if !(fits_a && fits_b) {
+                    let cap_a = if ma > 0.0 {
+                        room(ba, dx, dy, reach2)
+                    } else {
+                        0.0
+                    };
+                    let cap_b = if mb > 0.0 {
+                        room(&self.bodies[s.b as usize], -dx, -dy, reach2)
+                    } else {
+                        0.0
+                    };
+                    if gap < 0.0 {
+                        // An overlap: what one disk cannot take, the other takes if it can.
+                        let a0 = ma.min(cap_a);
+                        mb = (c - a0).min(cap_b);
+                        ma = (c - mb).min(cap_a);
+                    } else {
+                        // A closing move stays with the disk that closes.
+                        ma = ma.min(cap_a);
+                        mb = mb.min(cap_b);
+                    }
+                    if ma + mb <= 1e-12 * rr {
+                        continue;
+                    }
+                }
                 moved = true;
                 {
                     let d = &mut self.bed.disks[s.a as usize];
-                    d.x += wa * c * nx;
-                    d.y += wa * c * ny;
+                    d.x += ma * dx;
+                    d.y += ma * dy;
                     let b = &mut self.bodies[s.a as usize];
-                    b.ux += wa * c * nx;
-                    b.uy += wa * c * ny;
+                    b.ux += ma * dx;
+                    b.uy += ma * dy;
+                    b.work[0] += ma * dx;
+                    b.work[1] += ma * dy;
                 }
                 if s.b_mobile != 0 {
                     let d = &mut self.bed.disks[s.b as usize];
-                    d.x -= wb * c * nx;
-                    d.y -= wb * c * ny;
+                    d.x -= mb * dx;
+                    d.y -= mb * dy;
                     let b = &mut self.bodies[s.b as usize];
-                    b.ux -= wb * c * nx;
-                    b.uy -= wb * c * ny;
+                    b.ux -= mb * dx;
+                    b.uy -= mb * dy;
+                    b.work[0] -= mb * dx;
+                    b.work[1] -= mb * dy;
                 }
             }
             if !moved {
@@ -1296,6 +1351,27 @@ impl<'a> CdMut<'a> {
 /// `SolverDef::sleep_steps`, or 0 (sleeping off) in a build without the `sleep` feature, where
 /// the constant lets the compiler drop the sleeping code from the step.
 #[inline(always)]
+/// Whether the move (dx, dy) keeps the body's displacement from X_pred (its scratch
+/// `work[0..2]` during the projection) within the travel budget, `reach2` squared.
+fn fits(b: &super::state::Body, dx: f64, dy: f64, reach2: f64) -> bool {
+    let (ex, ey) = (b.work[0] + dx, b.work[1] + dy);
+    ex * ex + ey * ey <= reach2
+}
+
+/// How far the body can still move along the unit direction (ux, uy) within the travel budget:
+/// the positive root s of |w + s u|² = reach2 (0 if it is at or beyond the boundary).
+fn room(b: &super::state::Body, ux: f64, uy: f64, reach2: f64) -> f64 {
+    let (wx, wy) = (b.work[0], b.work[1]);
+    let left = reach2 - (wx * wx + wy * wy);
+    if left.is_nan() || left <= 0.0 {
+        return 0.0;
+    }
+    // s² + 2 hb s - left = 0: the positive root, in the form without cancellation.
+    let hb = wx * ux + wy * uy;
+    let sq = libm::sqrt(hb * hb + left);
+    if hb > 0.0 { left / (hb + sq) } else { sq - hb }
+}
+
 fn sleep_steps(d: &super::def::CdDef) -> u32 {
     if cfg!(feature = "sleep") {
         d.solver.sleep_steps
