@@ -18,6 +18,9 @@
 //!   `GRANBED_BENCH_PROJECTION_SWEEPS` (`SolverDef::projection_sweeps`), for `step` and
 //!   `deposit` (`GRANBED_BENCH_PROJECTION=0 GRANBED_BENCH_CLOSING=full` is the velocity-only
 //!   scheme of granbed 0.1, for before/after figures on one binary);
+//! - `GRANBED_BENCH_STEP_BED=deposit`: in `step`, the resting bed is a CD deposition made
+//!   with sleeping (`GRANBED_BENCH_BED_WAKE`, default 1e-1) and then settled awake, instead of
+//!   a relaxed CA bed (whose relaxation is out of reach at 5000 disks);
 //! - `GRANBED_BENCH_STEP_OFF=1`: in `step`, also time every tolerance on the same relaxed bed
 //!   with `projection = 0, closing = Full` (the cost of the projection and closing law);
 //! - `GRANBED_BENCH_PROGRESS=k`: in `deposit`, print the running totals (wall, CPU, steps,
@@ -130,26 +133,30 @@ fn bench_step(reps: usize) {
             seed: 1,
             ..BedDef::default()
         };
-        // The relaxation uses the default solver with the GRANBED_BENCH_* overrides (sleeping
-        // included), at the library's default tolerance.
         let mut cd = cd_from_env();
         cd.solver = apply_solver_env(cd.solver);
-        let mut h = Heap::new(&def, &cd, n, n);
-        let t = Instant::now();
-        let cpu0 = cpu_ns();
-        let r = h.cd().relax(&mut []).unwrap();
-        println!(
-            "bed {n} disks ({}): relax {:.2?} (CPU {:.2} s; {} steps, {:.0} sweeps/step, rho {:.4} -> {:.4}, settled {})",
-            scheme(&cd),
-            t.elapsed(),
-            (cpu_ns() - cpu0) * 1e-9,
-            r.run.steps,
-            r.run.sweeps_mean,
-            r.rho_before,
-            r.rho_after,
-            r.settled
-        );
-        let relaxed = h;
+        let relaxed = if std::env::var("GRANBED_BENCH_STEP_BED").is_ok_and(|v| v == "deposit") {
+            deposited_bed(&def, &cd, n)
+        } else {
+            // The relaxation uses the default solver with the GRANBED_BENCH_* overrides
+            // (sleeping included), at the library's default tolerance.
+            let mut h = Heap::new(&def, &cd, n, n);
+            let t = Instant::now();
+            let cpu0 = cpu_ns();
+            let r = h.cd().relax(&mut []).unwrap();
+            println!(
+                "bed {n} disks ({}): relax {:.2?} (CPU {:.2} s; {} steps, {:.0} sweeps/step, rho {:.4} -> {:.4}, settled {})",
+                scheme(&cd),
+                t.elapsed(),
+                (cpu_ns() - cpu0) * 1e-9,
+                r.run.steps,
+                r.run.sweeps_mean,
+                r.rho_before,
+                r.rho_after,
+                r.settled
+            );
+            h
+        };
         let also_off = std::env::var("GRANBED_BENCH_STEP_OFF").is_ok_and(|v| v == "1");
         for tol in env_list(
             "GRANBED_BENCH_STEP_TOLS",
@@ -177,6 +184,59 @@ fn bench_step(reps: usize) {
             }
         }
     }
+}
+
+/// The resting bed of `GRANBED_BENCH_STEP_BED=deposit`: `n` disks deposited by CD (the
+/// deposition protocol, tolerance 1e-4) with sleeping (`sleep_steps` 10, wake
+/// `GRANBED_BENCH_BED_WAKE`, default 1e-1, the affordable setting of docs/performance-cd.md),
+/// then every disk woken (the solver of `cd`, sleeping as the GRANBED_BENCH_* overrides say)
+/// and stepped 100 times and then until settled (`CdMut::run_until_settled`). The relaxation of a CA bed costs
+/// about N^2.7 (1000 disks: 303 CPU s): this is how a 5000-disk resting bed is made.
+fn deposited_bed(def: &BedDef, cd: &CdDef, n: usize) -> Heap {
+    let wake = std::env::var("GRANBED_BENCH_BED_WAKE")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1e-1);
+    let build = CdDef {
+        solver: SolverDef {
+            tolerance: 1e-4,
+            sleep_steps: 10,
+            wake,
+            ..cd.solver
+        },
+        ..*cd
+    };
+    let mut h = Heap::new(def, &build, n, 0);
+    let t = Instant::now();
+    let cpu0 = cpu_ns();
+    let r = h.cd().deposit(n).unwrap();
+    let (cpu_dep, asleep) = ((cpu_ns() - cpu0) * 1e-9, h.view().asleep_count());
+    h.cst.set_solver(cd.solver).unwrap();
+    let cpu1 = cpu_ns();
+    let mut sum = granbed::cd::RunSummary::default();
+    for _ in 0..100 {
+        sum.add(&h.cd().step().unwrap());
+    }
+    let settled = h
+        .cd()
+        .run_until_settled(cd.settle.relax_max_steps, &mut sum)
+        .unwrap();
+    let m = granbed::metrics::measure(&h.bed(), &Default::default()).unwrap();
+    println!(
+        "bed {n} disks ({}): CD deposition with sleeping (wake {wake:e}) {:.2?} (CPU {cpu_dep:.2} s; {} steps, {} settle caps, {asleep} asleep at the end), then stepped without: CPU {:.2} s, {} steps (settled {}; largest speed {:.1e} v_max), rho {:.4}, z {:.3}, {} contacts",
+        scheme(cd),
+        t.elapsed(),
+        r.steps,
+        r.settle_cap_hits,
+        (cpu_ns() - cpu1) * 1e-9,
+        sum.steps,
+        settled,
+        h.view().state().last_step().max_speed / h.view().state().v_max_bed(),
+        m.rho,
+        m.z,
+        h.view().state().contact_count(),
+    );
+    h
 }
 
 /// Steps `h` 20 times (warm-up), then times `50 reps / 3` steps (at least 17) and prints the
