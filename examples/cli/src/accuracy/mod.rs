@@ -46,6 +46,11 @@ pub struct AccuracyArgs {
     /// One-step study: critical angle (degrees).
     #[arg(long, default_value_t = 30.0)]
     pub step_theta: f64,
+    /// One-step study: how the settled bed is made: `relax` (a CA deposition relaxed by CD)
+    /// or `deposit` (a CD deposition with sleeping, wake 1e-1, then stepped awake until
+    /// settled: affordable at 1000 disks and more, where the relaxation costs about N^2.7).
+    #[arg(long, default_value = "relax", value_parser = ["relax", "deposit"])]
+    pub step_bed: String,
     /// One-step study: tolerances.
     #[arg(
         long,

@@ -190,8 +190,14 @@ pub fn vel_err(a: &Solve, b: &Solve, gh: f64) -> f64 {
         / gh
 }
 
-/// The settled scene and the fresh-contact scene of the study (module docs).
-pub fn scenes(n: usize, width: f64, theta: f64) -> Result<Vec<(&'static str, Cd)>, CliError> {
+/// The settled scene and the fresh-contact scene of the study (module docs). `bed` is how the
+/// settled bed is made (`AccuracyArgs::step_bed`): `relax` or `deposit`.
+pub fn scenes(
+    n: usize,
+    width: f64,
+    theta: f64,
+    bed: &str,
+) -> Result<Vec<(&'static str, Cd)>, CliError> {
     let def = BedDef {
         width,
         theta_c_deg: theta,
@@ -199,18 +205,48 @@ pub fn scenes(n: usize, width: f64, theta: f64) -> Result<Vec<(&'static str, Cd)
         ..BedDef::default()
     };
     let cd = CdDef::default();
-    let mut c = Cd::new(&def, &cd, n + 1, n, None).map_err(|e| kerr("scene", e))?;
+    let ca = if bed == "deposit" { 0 } else { n };
+    let mut c = Cd::new(&def, &cd, n + 1, ca, None).map_err(|e| kerr("scene", e))?;
     let t = Instant::now();
-    let r = c.cd().relax(&mut []).map_err(|e| kerr("relax", e))?;
-    for _ in 0..5 {
-        c.cd().step().map_err(|e| kerr("step", e))?;
+    if bed == "deposit" {
+        // CD deposition with sleeping (the affordable setting of docs/performance-cd.md), then
+        // every disk woken (the default solver, sleeping off) and stepped until settled.
+        c.set_solver(SolverDef {
+            tolerance: 1e-4,
+            sleep_steps: 10,
+            wake: 1e-1,
+            ..SolverDef::default()
+        })
+        .map_err(|e| kerr("solver", e))?;
+        let r = c.cd().deposit(n).map_err(|e| kerr("deposit", e))?;
+        c.set_solver(SolverDef::default())
+            .map_err(|e| kerr("solver", e))?;
+        let mut sum = granbed::cd::RunSummary::default();
+        for _ in 0..100 {
+            sum.add(&c.cd().step().map_err(|e| kerr("step", e))?);
+        }
+        let settled = c
+            .cd()
+            .run_until_settled(cd.settle.relax_max_steps, &mut sum)
+            .map_err(|e| kerr("settle", e))?;
+        eprintln!(
+            "accuracy: settled scene {n} disks, width {width}, theta_c {theta}: CD deposition with sleeping in {} steps, then {} steps awake, {:.1} s, settled {settled}",
+            r.steps,
+            sum.steps,
+            t.elapsed().as_secs_f64(),
+        );
+    } else {
+        let r = c.cd().relax(&mut []).map_err(|e| kerr("relax", e))?;
+        for _ in 0..5 {
+            c.cd().step().map_err(|e| kerr("step", e))?;
+        }
+        eprintln!(
+            "accuracy: settled scene {n} disks, width {width}, theta_c {theta}: relaxed in {} steps, {:.1} s, settled {}",
+            r.run.steps,
+            t.elapsed().as_secs_f64(),
+            r.settled
+        );
     }
-    eprintln!(
-        "accuracy: settled scene {n} disks, width {width}, theta_c {theta}: relaxed in {} steps, {:.1} s, settled {}",
-        r.run.steps,
-        t.elapsed().as_secs_f64(),
-        r.settled
-    );
     let settled = c.clone();
     let k = c.cd().release().map_err(|e| kerr("release", e))? as u32;
     let mut fresh = None;
@@ -295,7 +331,7 @@ fn row(
 
 /// Runs the one-step study (`tol_part`) and the one-step variants (`var_part`).
 pub fn run(a: &AccuracyArgs, tol_part: bool, var_part: bool) -> Result<(), CliError> {
-    let sc = scenes(a.step_disks, a.step_width, a.step_theta)?;
+    let sc = scenes(a.step_disks, a.step_width, a.step_theta, &a.step_bed)?;
     let cd = CdDef::default();
     let gh = cd.gravity / cd.diameter_m * cd.dt;
     if tol_part {
