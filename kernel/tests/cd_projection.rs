@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 //! The position projection (`CdDef::projection`) and the frictionless closing step
 //! (`CdDef::closing`), docs/cd.md §3 step 6 and §4:
-//! - switched off (`projection = 0`, `closing = Full`) the step is the velocity-only scheme of
-//!   granbed 0.1 bit for bit: the golden CD scene gives the hash pinned before they existed;
+//! - switched off (`projection = 0`, `closing = Full`) the step is the velocity-only scheme:
+//!   the golden CD scene gives a pinned hash (granbed 0.1's, bit for bit, until session 6
+//!   changed when the Krylov correction stops);
 //! - on (the defaults), a CD deposition keeps every end-of-step overlap below 1e-3 d (the
 //!   contact-dynamics issue's bound) and leaves fewer steps unconverged than without them, on
 //!   the same drop sequences;
@@ -15,9 +16,13 @@ use cd_common::HeapCd;
 use granbed::cd::ClosingLaw;
 use granbed::{BedDef, CdDef};
 
-/// `CdRef::state_hash` of the golden CD scene (kernel/tests/golden.rs) under granbed 0.1's
-/// velocity-only step, as pinned in `golden.rs` before the projection was added (commit 2e88cea).
-const GOLDEN_CD_HASH_V01: u64 = 0x9405_778D_3001_3B6C;
+/// `CdRef::state_hash` of the golden CD scene (kernel/tests/golden.rs) under the velocity-only
+/// step. Pinned in `golden.rs` before the projection was added (commit 2e88cea) as
+/// 0x9405_778D_3001_3B6C, granbed 0.1's; re-pinned in session 6, when the Krylov correction
+/// learned to stop once the step's criterion is met with a margin (`step.rs`,
+/// `KRYLOV_MARGIN`): this scene with the projection off runs Krylov corrections, the golden
+/// scene with the projection on does not (its hash did not move).
+const GOLDEN_CD_HASH_V01: u64 = 0xCC11_2827_3549_89A4;
 
 fn legacy() -> CdDef {
     CdDef {

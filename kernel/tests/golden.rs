@@ -175,8 +175,8 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 /// the test prints the new constant, ready to paste (the commit says why).
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
-    hash: 0xEBCE_7CC6_F306_E825,
-    snapshot_fnv: 0x9323_E2C8_2159_AB23,
+    hash: 0xBCD9_DBF9_3E8C_F9E0,
+    snapshot_fnv: 0xD186_96ED_5714_8BFD,
 };
 
 /// Pinned values of the golden CD scene.

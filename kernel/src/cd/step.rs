@@ -44,6 +44,11 @@ use glam::DVec2;
 /// larger budget. The projection stops after the first sweep that moves nothing.
 pub const OVERLAP_SWEEPS_PER_CLOSING: u64 = 10;
 
+/// How far below the convergence criterion a Krylov correction aims: it stops when its
+/// preconditioned residual has fallen by `KRYLOV_MARGIN · c` (c = the criterion of the last
+/// check, converged at c <= 1), at most by 1e-4.
+const KRYLOV_MARGIN: f64 = 16.0;
+
 /// Velocity barrier (paper Sec. II.C): the translational velocity scaled down to speed `vmax`
 /// if it is faster, direction kept.
 #[inline]
@@ -579,7 +584,12 @@ impl<'a> CdMut<'a> {
     /// Returns the iterations it ran.
     // The negated comparisons are deliberate: they are true for NaN.
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    fn krylov(slots: &mut [Slot], bodies: &mut [super::state::Body], iters: u32) -> u32 {
+    fn krylov(
+        slots: &mut [Slot],
+        bodies: &mut [super::state::Body],
+        iters: u32,
+        reduce2: f64,
+    ) -> u32 {
         #[inline(always)]
         fn masked(v: [f64; 3], m: u32) -> [f64; 3] {
             [
@@ -699,8 +709,8 @@ impl<'a> CdMut<'a> {
             let beta = rz_new / rz;
             rz = rz_new;
             // Inexact solve: a linearisation the next sweeps may change is not worth more than a
-            // 1e-4 reduction of the (preconditioned) residual.
-            if rz_new <= 1e-8 * rz0 {
+            // 1e-4 reduction of the (preconditioned) residual, nor more than the step needs.
+            if rz_new <= reduce2 * rz0 {
                 break;
             }
             for s in slots.iter_mut() {
@@ -823,6 +833,7 @@ impl<'a> CdMut<'a> {
         let mut interval = sd.krylov_every;
         let mut next_krylov = interval;
         let mut kry = 0u32;
+        let mut last_c = f64::INFINITY;
         loop {
             let check =
                 (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
@@ -859,6 +870,7 @@ impl<'a> CdMut<'a> {
                     return (sweeps, Solved::Converged, res, res_max, kry);
                 }
                 let c = (res / sd.tolerance).max(res_max / (sd.max_factor * sd.tolerance));
+                last_c = c;
                 if sweeps >= 10 && c < kept.0 {
                     kept = (c, res, res_max);
                     for s in slots.iter_mut() {
@@ -880,7 +892,11 @@ impl<'a> CdMut<'a> {
             if sd.krylov > 0 && sweeps == next_krylov {
                 interval = interval.saturating_mul(sd.krylov_growth);
                 next_krylov = sweeps.saturating_add(interval);
-                kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov));
+                // Enough to bring the criterion of the last check a factor KRYLOV_MARGIN below
+                // 1 (in the preconditioned norm; the sweeps and the next check decide).
+                let need = KRYLOV_MARGIN * last_c;
+                let reduce2 = (1.0 / (need * need)).clamp(1e-8, 0.25);
+                kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov, reduce2));
             }
         }
     }
