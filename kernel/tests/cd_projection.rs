@@ -159,7 +159,13 @@ fn a_deep_placed_overlap_goes_out_within_the_travel_budget() {
     let (mut first_clean, mut worst) = (None, 0.0f64);
     for k in 0..60 {
         let before: Vec<(f64, f64)> = h.bodies.iter().map(|b| (b.ux, b.uy)).collect();
-        let s = h.cd().step().unwrap();
+        // With the feature `validate` the step itself reports the overlap while it is deep
+        // (the step stays applied).
+        match h.cd().step() {
+            Ok(_) | Err(granbed::Error::Invariant(granbed::Invariant::Overlap)) => {}
+            Err(e) => panic!("step {k}: {e:?}"),
+        }
+        let s = *h.view().state().last_step();
         for (b, (x, y)) in h.bodies.iter().zip(&before) {
             let m = ((b.ux - x).powi(2) + (b.uy - y).powi(2)).sqrt();
             worst = worst.max(m);

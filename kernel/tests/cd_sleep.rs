@@ -246,3 +246,38 @@ fn lowering_sleep_steps_mid_run_stops_the_disks_it_puts_to_sleep() {
         assert_eq!((b.vx, b.vy, b.w), (0.0, 0.0, 0.0));
     }
 }
+
+/// Fuzz finding F22 (`cd_abi`, session 6): a definition change while disks sleep (here the
+/// rolling radius, which scales every rolling bound) left the frozen contacts with impulses
+/// outside the new cones, and the next step reported `Invariant(Cone)`. A frozen impulse is
+/// now projected onto the cones of the current law; the disks it carries are then out of
+/// balance, wake, and the step solves them under the new law.
+#[test]
+#[cfg_attr(miri, ignore = "a CD deposition")]
+fn a_law_change_while_asleep_keeps_every_impulse_in_its_cone() {
+    let cd = sleeping(10);
+    let mut h = HeapCd::new(&bed_def(), &cd, 24, 0);
+    h.cd().deposit(24).unwrap();
+    until_asleep(&mut h, 2000);
+    // Halve every rolling bound of the equal disks: rho = r_a r_b / (r_a + r_b) = r / 2.
+    let mu_r = h.view().state().mu_r();
+    let beyond = h
+        .view()
+        .contacts()
+        .iter()
+        .filter(|c| c.j < granbed::cd::WALL_LEFT && c.m.abs() > 0.5 * mu_r * 0.5 * c.pn)
+        .count();
+    assert!(beyond > 0, "no frozen contact would leave the halved cone");
+    let new = CdDef {
+        rolling_radius: granbed::cd::RollingRadius::Reduced,
+        ..cd
+    };
+    h.cst.set_def(&new).unwrap();
+    let mut woke = false;
+    for k in 0..50 {
+        h.cd().step().unwrap();
+        assert_eq!(granbed::validate::check_cd(&h.view()), Ok(()), "step {k}");
+        woke |= h.view().asleep_count() < mobile(&h);
+    }
+    assert!(woke, "the disks carried by the cut impulses never woke");
+}

@@ -366,8 +366,13 @@ impl<'a> CdMut<'a> {
                 };
                 s.p = found.map_or([0.0; 3], |pc| [pc.pn, pc.pt, pc.m]);
                 if s.frozen != 0 {
-                    // Left out of the solve: the impulse and its case stay as they were.
+                    // Left out of the solve: the impulse and its case stay as they were, inside
+                    // the cones of the current law. (A definition changed since the impulse was
+                    // found, `CdMut::set_def`, can narrow them: fuzz finding F22. The impulse is
+                    // then projected onto them; the disks it acts on are out of balance after
+                    // the step, and `update_sleep` wakes them.)
                     s.case = found.map_or(0, |pc| pc.case);
+                    s.p = onto_cones(s.p, &law_for(&cd, &u, s.b, s.ra, s.rb));
                     nf += 1;
                     continue;
                 }
@@ -1386,6 +1391,22 @@ fn room(b: &super::state::Body, ux: f64, uy: f64, reach2: f64) -> f64 {
     let hb = wx * ux + wy * uy;
     let sq = libm::sqrt(hb * hb + left);
     if hb > 0.0 { left / (hb + sq) } else { sq - hb }
+}
+
+/// `p` projected onto the cones of `law`: |P_t| <= mu_s P_n and |M| <= k_roll P_n (both 0
+/// unless P_n > 0). An impulse inside them comes back bit for bit.
+fn onto_cones(p: [f64; 3], law: &Law) -> [f64; 3] {
+    if p[0] > 0.0 {
+        [
+            p[0],
+            clamp_sym(p[1], law.mu_s * p[0]),
+            clamp_sym(p[2], law.k_roll * p[0]),
+        ]
+    } else if p[1] == 0.0 && p[2] == 0.0 {
+        p
+    } else {
+        [p[0], 0.0, 0.0]
+    }
 }
 
 fn sleep_steps(d: &super::def::CdDef) -> u32 {
