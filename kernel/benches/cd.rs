@@ -18,6 +18,7 @@
 //!   `GRANBED_BENCH_PROJECTION_SWEEPS` (`SolverDef::projection_sweeps`), for `step` and
 //!   `deposit` (`GRANBED_BENCH_PROJECTION=0 GRANBED_BENCH_CLOSING=full` is the velocity-only
 //!   scheme of granbed 0.1, for before/after figures on one binary);
+//! - `GRANBED_BENCH_STEP_WIDTH` (default 32): the width of the resting beds of `step`;
 //! - `GRANBED_BENCH_STEP_BED=deposit`: in `step`, the resting bed is a CD deposition made
 //!   with sleeping (`GRANBED_BENCH_BED_WAKE`, default 1e-1) and then settled awake, instead of
 //!   a relaxed CA bed (whose relaxation is out of reach at 5000 disks);
@@ -122,13 +123,14 @@ fn cpu_ns() -> f64 {
 }
 
 fn bench_step(reps: usize) {
-    // A CA bed (theta_c = 30°, width 32) relaxed by CD (default solver), then resting under
+    // A CA bed (theta_c = 30°, width 32 or GRANBED_BENCH_STEP_WIDTH) relaxed by CD (default solver), then resting under
     // gravity: the cost of one step at each tolerance, each from the same relaxed bed (median
     // and minimum over 50 steps, after 20 warm-up steps at that tolerance).
+    let width = env_list("GRANBED_BENCH_STEP_WIDTH", "32")[0];
     for n in env_list("GRANBED_BENCH_STEP_SIZES", "200,1000,5000") {
         let n = n as usize;
         let def = BedDef {
-            width: 32.0,
+            width,
             theta_c_deg: 30.0,
             seed: 1,
             ..BedDef::default()
