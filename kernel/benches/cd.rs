@@ -191,8 +191,9 @@ fn bench_step(reps: usize) {
 /// The resting bed of `GRANBED_BENCH_STEP_BED=deposit`: `n` disks deposited by CD (the
 /// deposition protocol, tolerance 1e-4) with sleeping (`sleep_steps` 10, wake
 /// `GRANBED_BENCH_BED_WAKE`, default 1e-1, the affordable setting of docs/performance-cd.md),
-/// then every disk woken (the solver of `cd`, sleeping as the GRANBED_BENCH_* overrides say)
-/// and stepped 100 times and then until settled (`CdMut::run_until_settled`). The relaxation of a CA bed costs
+/// then every disk woken and stepped with the solver of `cd` but sleeping off, 100 times and
+/// then until settled (`CdMut::run_until_settled`); the bed is handed over with the solver of
+/// `cd` (sleeping as the GRANBED_BENCH_* overrides say). The relaxation of a CA bed costs
 /// about N^2.7 (1000 disks: 303 CPU s): this is how a 5000-disk resting bed is made.
 fn deposited_bed(def: &BedDef, cd: &CdDef, n: usize) -> Heap {
     let wake = std::env::var("GRANBED_BENCH_BED_WAKE")
@@ -213,7 +214,15 @@ fn deposited_bed(def: &BedDef, cd: &CdDef, n: usize) -> Heap {
     let cpu0 = cpu_ns();
     let r = h.cd().deposit(n).unwrap();
     let (cpu_dep, asleep) = ((cpu_ns() - cpu0) * 1e-9, h.view().asleep_count());
-    h.cst.set_solver(cd.solver).unwrap();
+    // Settled awake: a bed handed from one sleeping setting (wake 1e-1) to another (the
+    // timed one) kept a mixture of disks put to sleep under the first, which the second
+    // wakes, and never fell asleep whole; from an awake settled bed it does within ~25 steps.
+    h.cst
+        .set_solver(SolverDef {
+            sleep_steps: 0,
+            ..cd.solver
+        })
+        .unwrap();
     let cpu1 = cpu_ns();
     let mut sum = granbed::cd::RunSummary::default();
     for _ in 0..100 {
@@ -224,6 +233,7 @@ fn deposited_bed(def: &BedDef, cd: &CdDef, n: usize) -> Heap {
         .run_until_settled(cd.settle.relax_max_steps, &mut sum)
         .unwrap();
     let m = granbed::metrics::measure(&h.bed(), &Default::default()).unwrap();
+    h.cst.set_solver(cd.solver).unwrap();
     println!(
         "bed {n} disks ({}): CD deposition with sleeping (wake {wake:e}) {:.2?} (CPU {cpu_dep:.2} s; {} steps, {} settle caps, {asleep} asleep at the end), then stepped without: CPU {:.2} s, {} steps (settled {}; largest speed {:.1e} v_max), rho {:.4}, z {:.3}, {} contacts",
         scheme(cd),
@@ -267,10 +277,11 @@ fn time_steps(h: &mut Heap, reps: usize, label: &str) {
     }
     let k = times.len();
     let cpu_us = (cpu_ns() - cpu_start) * 1e-3 / k as f64;
+    let asleep = c.as_ref().asleep_count();
     let wall_mean = times.iter().sum::<f64>() / k as f64;
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
     println!(
-        "  {label}: step CPU mean {cpu_us:.1} us, wall mean {wall_mean:.1} us, median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns wall per contact per step (median), unconverged {unconverged} of {k}, residual max {res:.1e}, overlap max {overlap:.1e} d",
+        "  {label}: step CPU mean {cpu_us:.1} us, wall mean {wall_mean:.1} us, median {:.1} us (min {:.1}), {:.2} sweeps/step, {:.1} Krylov iterations/step, {contacts} contacts, {:.0} ns wall per contact per step (median), unconverged {unconverged} of {k}, residual max {res:.1e}, overlap max {overlap:.1e} d, {asleep} disks asleep at the end",
         times[k / 2],
         times[0],
         sweeps as f64 / k as f64,
