@@ -117,7 +117,8 @@ pub struct SolverDef {
     /// Krylov acceleration: iterations of block-Jacobi-preconditioned conjugate gradients on
     /// the current active set, run after every `krylov_every` sweeps of a step that has not
     /// converged (default 1000; 0 = off). Each iteration costs about two sweeps; the solve
-    /// stops early at a 1e-4 reduction. See `docs/cd.md`.
+    /// stops early, once its residual has fallen 16 times below what the step's criterion
+    /// needs, and at most by 1e-4. See `docs/cd.md` §5.
     pub krylov: u32,
     /// Sweeps before the first Krylov correction of a step (default 10, >= 1).
     pub krylov_every: u32,
