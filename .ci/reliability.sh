@@ -30,7 +30,8 @@ rustup toolchain list | grep -q '^nightly' || { echo "[rel] FAILED: no nightly t
 
 step "Miri: the C ABI's unit tests (every entry point through raw pointers, snapshots included)"
 if [ "${GB_HAVE_MIRI:-0}" = 1 ]; then
-  cargo +nightly miri test -q -p granbed-ffi
+  # (libm/force-soft-floats: Miri rejects the inline asm of libm's hardware sqrt; .ci/run.)
+  cargo +nightly miri test -q -p granbed-ffi --features libm/force-soft-floats
 else
   echo "[rel] FAILED: Miri could not be set up (see the setup warnings)"; exit 1
 fi
