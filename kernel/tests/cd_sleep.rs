@@ -8,6 +8,7 @@
 #[path = "cd_common/mod.rs"]
 mod cd_common;
 use cd_common::*;
+use granbed::cd::SweepOrder;
 use granbed::{BedDef, CdDef, Error, SolverDef};
 
 fn bed_def() -> BedDef {
@@ -280,4 +281,110 @@ fn a_law_change_while_asleep_keeps_every_impulse_in_its_cone() {
         woke |= h.view().asleep_count() < mobile(&h);
     }
     assert!(woke, "the disks carried by the cut impulses never woke");
+}
+
+/// Once every disk has slept through a step, the next steps repeat it without detection or
+/// solve (`CdRef::repeats_next`). The repeat must give the bits of the full step: a twin bed
+/// whose repeat is cleared before every step (`set_solver` with the same solver) runs the full
+/// step each time, and the two agree in state hash, arrays, state record and snapshot bytes.
+#[test]
+#[cfg_attr(miri, ignore = "a CD deposition")]
+fn a_sleeping_bed_repeats_its_step_bit_for_bit() {
+    // Shuffled too: a repeat must leave the sweep stream where the full step leaves it.
+    for order in [SweepOrder::Forward, SweepOrder::Shuffled] {
+        let mut cd = sleeping(10);
+        cd.solver.order = order;
+        repeats_bit_for_bit(&cd);
+    }
+}
+
+fn repeats_bit_for_bit(cd: &CdDef) {
+    let cd = *cd;
+    let mut fast = HeapCd::new(&bed_def(), &cd, 24, 0);
+    fast.cd().deposit(24).unwrap();
+    until_asleep(&mut fast, 2000);
+    assert!(
+        !fast.view().repeats_next(),
+        "the step that put the last disk to sleep moved it"
+    );
+    let mut full = fast.clone();
+    let mut repeats = 0;
+    for k in 0..200 {
+        repeats += fast.view().repeats_next() as u32;
+        let a = fast.cd().step().unwrap();
+        full.cst.set_solver(cd.solver).unwrap();
+        assert!(!full.view().repeats_next());
+        let b = full.cd().step().unwrap();
+        assert_eq!(a, b, "step {k}");
+        assert_eq!(
+            fast.view().state_hash(),
+            full.view().state_hash(),
+            "step {k}"
+        );
+    }
+    assert_eq!(
+        repeats, 199,
+        "only the first step after falling asleep runs in full"
+    );
+    assert_eq!(fast.disks, full.disks);
+    assert_eq!(fast.bodies, full.bodies);
+    assert_eq!(fast.contacts, full.contacts);
+    assert_eq!(fast.grid, full.grid);
+    assert_eq!(fast.cst, full.cst);
+    let save = |h: &HeapCd| {
+        let v = h.view();
+        let mut buf = vec![0u8; granbed::cd::snapshot::size(&v)];
+        let n = granbed::cd::snapshot::save(&v, &mut buf).unwrap();
+        buf.truncate(n);
+        buf
+    };
+    assert_eq!(save(&fast), save(&full));
+}
+
+/// Every change of the state clears the repeat: a new disk, a velocity, a definition, the
+/// warm start.
+#[test]
+#[cfg_attr(miri, ignore = "a CD deposition")]
+fn every_change_of_the_state_clears_the_repeat() {
+    let cd = sleeping(10);
+    let mut h = HeapCd::new(&bed_def(), &cd, 25, 0);
+    h.cd().deposit(24).unwrap();
+    until_asleep(&mut h, 2000);
+    h.cd().step().unwrap();
+    assert!(h.view().repeats_next());
+    let ready = h.clone();
+    type Change = (&'static str, fn(&mut HeapCd));
+    let changes: [Change; 7] = [
+        ("set_solver", |h| {
+            h.cst.set_solver(h.cst.def().solver).unwrap()
+        }),
+        ("set_def", |h| {
+            let d = *h.cst.def();
+            h.cst.set_def(&d).unwrap()
+        }),
+        ("set_settle", |h| {
+            h.cst.set_settle(h.cst.def().settle).unwrap()
+        }),
+        ("clear_warm_start", |h| h.cd().clear_warm_start()),
+        ("release", |h| {
+            h.cd().release().unwrap();
+        }),
+        ("set_velocity", |h| {
+            let k = h.view().bed().state().len() - 1;
+            h.cd().set_velocity(k, 0.0, 0.0, 0.0).unwrap()
+        }),
+        ("reset_motion", |h| h.cd().reset_motion()),
+    ];
+    for (name, change) in changes {
+        let mut h = ready.clone();
+        change(&mut h);
+        assert!(!h.view().repeats_next(), "{name} kept the repeat");
+    }
+    // A cleared warm start makes the next step cold (new impulses): the repeat comes back only
+    // after a full step in which nothing woke.
+    let mut h = ready;
+    h.cd().clear_warm_start();
+    h.cd().step().unwrap();
+    let woke = h.view().asleep_count() < mobile(&h);
+    assert_eq!(h.view().repeats_next(), !woke);
 }

@@ -183,6 +183,7 @@ impl<'a> CdMut<'a> {
         .insert(self.bed.disks, k as u32);
         self.st.counters.released += 1;
         self.st.quiet = 0;
+        self.st.repeat = super::state::RepeatHint(0);
         Ok(k)
     }
 

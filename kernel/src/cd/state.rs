@@ -337,6 +337,22 @@ pub struct CdState {
     pub(crate) sweep: Stream,
     pub(crate) counters: CdCounters,
     pub(crate) last: StepStats,
+    pub(crate) repeat: RepeatHint,
+}
+
+/// Sleeping: the bed length + 1 after a step in which every mobile disk slept from start to
+/// end, 0 otherwise. Such a step moves nothing and changes no impulse, so the next one, if the
+/// bed still has that length and every mobile disk still sleeps, would compute the same
+/// contact list, stats and balance again: `CdMut::step` repeats it without detection or
+/// solve. A cache of the state, not part of it: every change of the definition, the bodies or
+/// the contacts clears it, snapshots do not store it, and `==` ignores it.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct RepeatHint(pub(crate) u32);
+
+impl PartialEq for RepeatHint {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl CdState {
@@ -360,6 +376,7 @@ impl CdState {
             sweep: Stream::new(bed_def.seed, rng::SWEEP),
             counters: CdCounters::default(),
             last: StepStats::default(),
+            repeat: RepeatHint(0),
         })
     }
     /// The CD definition.
@@ -411,6 +428,7 @@ impl CdState {
         d.solver = solver;
         d.validate(&self.bed_def)?;
         self.def = d;
+        self.repeat = RepeatHint(0);
         Ok(())
     }
     /// Replaces the whole CD definition (validated against the bed's definition; on error
@@ -419,6 +437,7 @@ impl CdState {
         def.validate(&self.bed_def)?;
         self.def = *def;
         self.u = Units::new(def, &self.bed_def);
+        self.repeat = RepeatHint(0);
         Ok(())
     }
     /// Replaces the settling options (validated; on error nothing changes).
@@ -427,6 +446,7 @@ impl CdState {
         d.settle = settle;
         d.validate(&self.bed_def)?;
         self.def = d;
+        self.repeat = RepeatHint(0);
         Ok(())
     }
     /// Cumulative counters.
@@ -622,6 +642,7 @@ impl<'a> CdMut<'a> {
         }
         .insert(self.bed.disks, k as u32);
         self.st.quiet = 0;
+        self.st.repeat = RepeatHint(0);
         Ok(k)
     }
 
@@ -653,6 +674,7 @@ impl<'a> CdMut<'a> {
         // A disk set in motion is awake.
         b.rest = 0;
         self.st.quiet = 0;
+        self.st.repeat = RepeatHint(0);
         Ok(())
     }
 
@@ -660,6 +682,7 @@ impl<'a> CdMut<'a> {
     /// impulse), as the first step of a scene does. For cold/warm comparisons.
     pub fn clear_warm_start(&mut self) {
         self.st.n_contacts = 0;
+        self.st.repeat = RepeatHint(0);
     }
 
     /// Sets every mobile velocity to zero and every displacement accumulator to zero.
@@ -674,6 +697,7 @@ impl<'a> CdMut<'a> {
             b.rest = 0;
         }
         self.st.quiet = 0;
+        self.st.repeat = RepeatHint(0);
     }
 }
 
@@ -720,6 +744,25 @@ impl<'a> CdRef<'a> {
     pub fn asleep_count(&self) -> usize {
         let ss = self.st.def.solver.sleep_steps;
         self.bodies.iter().filter(|b| b.is_asleep(ss)).count()
+    }
+
+    /// True if the next step will repeat the last one without contact detection or solve:
+    /// sleeping is on, every mobile disk slept through the last step and still sleeps, and
+    /// nothing (a disk, a velocity, a definition, the warm start) has changed since. The
+    /// repeat gives the bits the full step would (docs/cd.md §11).
+    pub fn repeats_next(&self) -> bool {
+        let ss = if cfg!(feature = "sleep") {
+            self.st.def.solver.sleep_steps
+        } else {
+            0
+        };
+        let bst = self.bed.state();
+        ss > 0
+            && self.st.repeat.0 == bst.len() as u32 + 1
+            && self.bodies.len() == bst.len()
+            && self.bodies[bst.base_count()..]
+                .iter()
+                .all(|b| b.fixed != 0 || b.is_asleep(ss))
     }
 
     /// 64-bit FNV-1a hash of the whole CD bed: the bed's `state_hash`, every body record, every

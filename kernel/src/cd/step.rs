@@ -27,7 +27,9 @@
 
 use super::def::ClosingLaw;
 use super::local::{Block, Case, Law, residual2, solve_prepared};
-use super::state::{CdContact, CdMut, FLOOR, Slot, StepStats, WALL_LEFT, WALL_RIGHT, WORK};
+use super::state::{
+    CdContact, CdMut, FLOOR, RepeatHint, Slot, StepStats, WALL_LEFT, WALL_RIGHT, WORK,
+};
 use crate::def::{Bottom, Lateral};
 use crate::error::Error;
 use crate::geometry::{wrap, wrap_pos};
@@ -165,6 +167,17 @@ impl<'a> CdMut<'a> {
     /// `Err(Invariant(..))` names what broke (the step is applied).
     pub fn step(&mut self) -> Result<StepStats, Error> {
         self.sync_bodies();
+        let len = self.bed.st.len() as u32;
+        let asleep = self.all_asleep();
+        if asleep && self.st.repeat.0 == len + 1 {
+            // Every mobile disk has slept since the last step, which changed nothing: this
+            // one would repeat it bit for bit (`RepeatHint`), so only the counters advance.
+            let stats = self.st.last;
+            self.count(&stats);
+            #[cfg(feature = "validate")]
+            crate::validate::check_cd(&self.as_ref())?;
+            return Ok(stats);
+        }
         let (n, nf) = match self.detect() {
             Ok(n) => n,
             Err(needed) => {
@@ -187,6 +200,11 @@ impl<'a> CdMut<'a> {
         let mut stats = self.finish(n, na, sweeps, outcome, res, res_max);
         stats.krylov_iterations = kry;
         self.st.last = stats;
+        self.st.repeat = RepeatHint(if asleep && self.all_asleep() {
+            len + 1
+        } else {
+            0
+        });
         // Validation mode: every invariant after every step (the step stays applied).
         #[cfg(feature = "validate")]
         crate::validate::check_cd(&self.as_ref())?;
@@ -1349,23 +1367,39 @@ impl<'a> CdMut<'a> {
             clamped,
             krylov_iterations: 0,
         };
+        self.count(&stats);
+        self.st.last = stats;
+        stats
+    }
+
+    /// The counters and the quiet-step count after a step with these stats.
+    fn count(&mut self, stats: &StepStats) {
         let k = &mut self.st.counters;
         k.steps += 1;
-        k.sweeps += sweeps as u64;
-        if !converged {
+        k.sweeps += stats.sweeps as u64;
+        if stats.converged == 0 {
             k.unconverged_steps += 1;
         }
-        if outcome == Solved::Stalled {
+        if stats.stalled != 0 {
             k.stalled_steps += 1;
         }
-        k.speed_clamps += clamped as u64;
-        if max_speed < self.st.def.settle.speed * self.st.def.v_max {
+        k.speed_clamps += stats.clamped as u64;
+        if stats.max_speed < self.st.def.settle.speed * self.st.def.v_max {
             self.st.quiet = self.st.quiet.saturating_add(1);
         } else {
             self.st.quiet = 0;
         }
-        self.st.last = stats;
-        stats
+    }
+
+    /// True if sleeping is on and every mobile disk is asleep (scans until the first awake
+    /// one; false at once without sleeping).
+    fn all_asleep(&self) -> bool {
+        let ss = sleep_steps(&self.st.def);
+        let (nb, len) = (self.bed.st.base_count(), self.bed.st.len());
+        ss > 0
+            && self.bodies[nb..len]
+                .iter()
+                .all(|b| b.fixed != 0 || b.is_asleep(ss))
     }
 }
 
