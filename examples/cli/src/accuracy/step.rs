@@ -356,8 +356,15 @@ pub fn run(a: &AccuracyArgs, tol_part: bool, var_part: bool) -> Result<(), CliEr
                     )?;
                     pe.push((s.wall_s, vel_err(&s, &r, gh)));
                     pr.push((s.wall_s, s.stats.residual));
+                    // A cold step runs under `cold_max_sweeps` (the stall guard off): name the
+                    // cap that applied.
+                    let cap = if cold {
+                        base.cold_max_sweeps
+                    } else {
+                        base.max_sweeps
+                    };
                     t.rows
-                        .push(row(name, cold, "default", tol, base.max_sweeps, &s, &r, gh));
+                        .push(row(name, cold, "default", tol, cap, &s, &r, gh));
                 }
                 for &cap in &a.caps {
                     let sv = SolverDef {
@@ -448,8 +455,12 @@ pub fn run(a: &AccuracyArgs, tol_part: bool, var_part: bool) -> Result<(), CliEr
                     (v.apply)(&mut sv);
                     let s = solve(scene, sv, cold)?;
                     pts.push((s.wall_s, vel_err(&s, r, gh)));
-                    t.rows
-                        .push(row(name, cold, v.name, tol, sv.max_sweeps, &s, r, gh));
+                    let cap = if cold {
+                        sv.cold_max_sweeps
+                    } else {
+                        sv.max_sweeps
+                    };
+                    t.rows.push(row(name, cold, v.name, tol, cap, &s, r, gh));
                 }
                 curves.push(Curve {
                     name: v.name.into(),
