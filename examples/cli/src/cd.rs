@@ -69,6 +69,14 @@ pub struct CdArgs {
     /// CD sleeping: speed below which a disk counts as at rest, fraction of v_max (in (0, 1]).
     #[arg(long = "cd-sleep-speed", value_name = "FRACTION", default_value_t = CdDef::default().solver.sleep_speed)]
     pub sleep_speed: f64,
+    /// CD solver: stall guard, sweeps within which the normalised residual must fall by 10 %
+    /// or the step stops unconverged (0 = off; docs/performance-cd.md, "Deposition options").
+    #[arg(long = "cd-stall", value_name = "SWEEPS", default_value_t = CdDef::default().solver.stall_sweeps)]
+    pub stall_sweeps: u32,
+    /// CD solver: growth of the interval between Krylov corrections within a step (at least
+    /// 1; 2 = corrections after 10, 30, 70, ... sweeps).
+    #[arg(long = "cd-krylov-growth", value_name = "FACTOR", default_value_t = CdDef::default().solver.krylov_growth)]
+    pub krylov_growth: u32,
 }
 
 /// `--cd-closing`: the kernel's `ClosingLaw`.
@@ -119,6 +127,8 @@ impl CdArgs {
             sleep_steps: d.solver.sleep_steps,
             wake: d.solver.wake,
             sleep_speed: d.solver.sleep_speed,
+            stall_sweeps: d.solver.stall_sweeps,
+            krylov_growth: d.solver.krylov_growth,
         }
     }
 
@@ -135,6 +145,8 @@ impl CdArgs {
         d.solver.sleep_steps = self.sleep_steps;
         d.solver.wake = self.wake;
         d.solver.sleep_speed = self.sleep_speed;
+        d.solver.stall_sweeps = self.stall_sweeps;
+        d.solver.krylov_growth = self.krylov_growth;
         d
     }
 
@@ -146,7 +158,7 @@ impl CdArgs {
                 &format!(
                     "CD parameters (--cd-tol {}, --cd-dt {}, --cd-vmax {}, --cd-max-sweeps {}, \
                      --cd-settle-max-steps {}, --cd-projection {}, --cd-sleep {}, --cd-wake {}, \
-                     --cd-sleep-speed {})",
+                     --cd-sleep-speed {}, --cd-stall {}, --cd-krylov-growth {})",
                     self.tolerance,
                     self.dt,
                     self.v_max,
@@ -155,7 +167,9 @@ impl CdArgs {
                     self.projection,
                     self.sleep_steps,
                     self.wake,
-                    self.sleep_speed
+                    self.sleep_speed,
+                    self.stall_sweeps,
+                    self.krylov_growth
                 ),
                 e,
             )
@@ -374,4 +388,29 @@ impl HeapCd {
 /// Whether a CD antagonist index is a disk (not a wall or the floor).
 pub fn is_disk(j: u32) -> bool {
     j < WALL_LEFT
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    /// The CD flags alone, as a command line.
+    #[derive(Parser)]
+    struct Flags {
+        #[command(flatten)]
+        cd: CdArgs,
+    }
+
+    #[test]
+    fn the_solver_flags_reach_the_definition_and_come_back() {
+        let f = Flags::try_parse_from(["x", "--cd-stall", "100", "--cd-krylov-growth", "2"])
+            .expect("flags parse");
+        let d = f.cd.def();
+        assert_eq!(d.solver.stall_sweeps, 100);
+        assert_eq!(d.solver.krylov_growth, 2);
+        assert_eq!(CdArgs::from_def(&d), f.cd);
+        let bare = Flags::try_parse_from(["x"]).expect("defaults parse");
+        assert_eq!(bare.cd.def(), CdDef::default());
+    }
 }
