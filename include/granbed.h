@@ -1447,7 +1447,10 @@ GB_MUST_USE GbStatus gb_cd_as_bed(const struct GbCdBed *bed, const struct GbBed 
 /**
  * Replaces the bed's CD definition (validated against its bed definition; on error nothing
  * changes). Bodies, contacts, warm start and counters are kept, so the tolerance, the step
- * caps or the solver options can change between runs on one bed.
+ * caps or the solver options can change between runs on one bed. A definition that changes
+ * the weight impulse m̄ g Δt of a mean disk (density, gravity, Δt, diameter) multiplies the
+ * warm-start impulses by the ratio of the new to the old one, so they keep their loads in
+ * weights (fuzz finding F23); otherwise no bit of the state changes.
  *
  * # Safety
  * As `gb_cd_step`, with `def` NULL or a readable `GbCdDef` outside the bed.

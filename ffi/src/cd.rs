@@ -1103,9 +1103,9 @@ mod imp {
             let (_, span) = unsafe { view(bed) }?;
             span.disjoint(def as *const GbCdDef, 1)?;
             let def = def.to_kernel()?;
-            // Safety: the bed was checked by `view` just above; no view is alive any more.
-            let st = unsafe { &mut *core::ptr::addr_of_mut!((*bed.cast::<CdBlock>()).cd_state) };
-            st.set_def(&def)?;
+            // Safety: forwarded contract; the shared view above is no longer used.
+            let (mut b, _) = unsafe { view_mut(bed) }?;
+            b.set_def(&def)?;
             Ok(())
         })())
     }
@@ -1473,7 +1473,10 @@ pub unsafe extern "C" fn gb_cd_as_bed(bed: *const GbCdBed, out_bed: *mut *const 
 
 /// Replaces the bed's CD definition (validated against its bed definition; on error nothing
 /// changes). Bodies, contacts, warm start and counters are kept, so the tolerance, the step
-/// caps or the solver options can change between runs on one bed.
+/// caps or the solver options can change between runs on one bed. A definition that changes
+/// the weight impulse m̄ g Δt of a mean disk (density, gravity, Δt, diameter) multiplies the
+/// warm-start impulses by the ratio of the new to the old one, so they keep their loads in
+/// weights (fuzz finding F23); otherwise no bit of the state changes.
 ///
 /// # Safety
 /// As `gb_cd_step`, with `def` NULL or a readable `GbCdDef` outside the bed.

@@ -418,12 +418,12 @@ pub fn cd(data: &[u8]) {
                 fuzz_def(&mut inp, &mut d);
                 let d = if inp.u8() & 1 == 0 { bounded(d) } else { d };
                 let old = s.cst.clone();
-                let r = s.cst.set_def(&d);
+                let r = s.cd().set_def(&d);
                 match r {
                     Ok(()) => {
                         // Keep the run bounded: a huge settle cap is valid but not steppable here.
                         let b = bounded(*s.cst.def());
-                        s.cst.set_def(&b).expect("bounded");
+                        s.cd().set_def(&b).expect("bounded");
                     }
                     Err(e) => {
                         assert!(def_error(e), "set_def refused with {e:?}");

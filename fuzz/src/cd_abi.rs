@@ -663,6 +663,9 @@ pub fn cd_abi(data: &[u8]) {
                         "gb_cd_step",
                     );
                     log.push((Call::Step, s));
+                    if debug {
+                        eprintln!("step {s:?} {st:?}");
+                    }
                     if s != GbStatus::Ok {
                         assert_eq!(st.sweeps, 0xDEAD, "step wrote on failure");
                         assert_eq!(cd_hash(b), h, "refused step changed the bed");
@@ -729,18 +732,27 @@ pub fn cd_abi(data: &[u8]) {
             6 => read_all(b, inp.f64(), "readers"),
             // A new definition (fuzzed): refused ones change nothing.
             7 => {
+                // The definitions applied in turn; only a change of the weight impulse
+                // m̄ g Δt between two of them rescales the warm start (F23).
+                let scale = |a: &GbCdDef| (a.density, a.gravity, a.dt, a.diameter_m);
+                let mut applied = vec![cur];
                 let mut d = cur;
                 fuzz_cd_def(&mut inp, &mut d);
                 // Safety: live bed and local.
                 let s = unsafe { gb_cd_set_def(b, &d) };
+                if debug {
+                    eprintln!("set_def {d:?} -> {s:?}");
+                }
                 expect(s, &with_ok(DEF_ERRORS), "gb_cd_set_def");
                 log.push((Call::SetDef(d), s));
                 if s == GbStatus::Ok {
+                    applied.push(d);
                     let bd = bounded(d);
                     // Safety: live bed and local.
                     let s2 = unsafe { gb_cd_set_def(b, &bd) };
                     log.push((Call::SetDef(bd), s2));
                     if s2 == GbStatus::Ok {
+                        applied.push(bd);
                         cur = bd;
                     } else {
                         // The paper's units may not fit this definition's other fields:
@@ -749,9 +761,12 @@ pub fn cd_abi(data: &[u8]) {
                         let s3 = unsafe { gb_cd_set_def(b, &cur) };
                         assert_eq!(s3, GbStatus::Ok, "the previous definition is refused");
                         log.push((Call::SetDef(cur), s3));
+                        applied.push(cur);
                     }
                 }
-                assert_eq!(cd_hash(b), before, "gb_cd_set_def changed the hashed state");
+                if applied.windows(2).all(|w| scale(&w[0]) == scale(&w[1])) {
+                    assert_eq!(cd_hash(b), before, "gb_cd_set_def changed the hashed state");
+                }
             }
             // Save and restore: the run continues on the restored copy; a copy with larger
             // capacities steps alike.

@@ -204,3 +204,75 @@ fn metrics_read_a_cd_bed_unchanged() {
         assert!((0.0..8.0).contains(&d.x) && d.y > 0.5);
     }
 }
+
+/// Fuzz finding F23 (`cd_abi`, session 10): a definition whose density changed from 1 to
+/// 4.7e-302 mid-run kept the warm-start impulses of the old masses, which the next step turned
+/// into velocities of 1e302 d/s and an infinite kinetic energy. `CdMut::set_def` now rescales
+/// the stored impulses by the ratio of the weight impulses m̄ g Δt; `CdState::set_def`, which
+/// cannot reach them, refuses such a change while the bed has contacts.
+#[test]
+fn a_change_of_the_weight_impulse_rescales_the_warm_start() {
+    let def = BedDef {
+        width: 8.0,
+        theta_c_deg: 0.0,
+        seed: 21,
+        ..BedDef::default()
+    };
+    let cd = CdDef::default();
+    let mut h = HeapCd::new(&def, &cd, 20, 2);
+    h.cd().deposit(2).unwrap();
+    for _ in 0..20 {
+        h.cd().step().unwrap();
+    }
+    let light = CdDef {
+        diameter_m: 2.25,
+        v_max: 2.25,
+        density: 4.666_389_295_627_305e-302,
+        ..cd
+    };
+    // The state alone refuses, and changes nothing.
+    let (before, old) = (h.view().state_hash(), h.contacts.clone());
+    assert_eq!(h.cst.set_def(&light), Err(Error::InvalidArgument));
+    assert_eq!(h.view().state_hash(), before);
+    // A change of the solver alone keeps every bit, through either path.
+    let tight = CdDef {
+        solver: granbed::SolverDef {
+            tolerance: 1e-8,
+            ..cd.solver
+        },
+        ..cd
+    };
+    h.cst.set_def(&tight).unwrap();
+    h.cd().set_def(&tight).unwrap();
+    assert_eq!(h.contacts, old);
+    // The bed's view rescales: loads in weights are kept.
+    h.cd().set_def(&light).unwrap();
+    let n = h.view().contacts().len();
+    assert!(n > 0 && old[..n].iter().any(|c| c.pn > 0.0));
+    let r = 0.5;
+    let (m0, m1) = (
+        cd.density * core::f64::consts::PI * r * r,
+        light.density * core::f64::consts::PI * r * r,
+    );
+    let k = (m1 * (light.gravity / light.diameter_m)) / (m0 * (cd.gravity / cd.diameter_m));
+    for (a, b) in old[..n].iter().zip(&h.contacts[..n]) {
+        assert!(
+            (b.pn - a.pn * k).abs() <= 1e-12 * (a.pn * k).abs(),
+            "{a:?} {b:?}"
+        );
+    }
+    for _ in 0..50 {
+        let s = h.cd().step().unwrap();
+        assert!(
+            s.residual.is_finite() && s.kinetic_energy.is_finite() && s.max_speed.is_finite(),
+            "{s:?}"
+        );
+    }
+    assert_eq!(granbed::validate::check_cd(&h.view()), Ok(()));
+    // Back to the paper's units: finite again, the bed at rest.
+    h.cd().set_def(&cd).unwrap();
+    for _ in 0..50 {
+        let s = h.cd().step().unwrap();
+        assert!(s.kinetic_energy.is_finite() && s.max_speed < 1e-6, "{s:?}");
+    }
+}

@@ -433,12 +433,34 @@ impl CdState {
     }
     /// Replaces the whole CD definition (validated against the bed's definition; on error
     /// nothing changes). Bodies, contacts and counters are kept.
+    ///
+    /// The stored impulses (the warm start) are in units of the weight impulse m̄ g Δt of the
+    /// definition they were found with, which this state does not store with them: a new
+    /// definition that changes that scale (density, gravity, Δt or the diameter in metres) is
+    /// refused with [`Error::InvalidArgument`] while the bed has contacts. Use
+    /// [`CdMut::set_def`], which rescales them (fuzz finding F23: a density changed from 1
+    /// to 5e-302 mid-run turned the old impulses into velocities of 1e302 d/s and the state
+    /// into infinities).
     pub fn set_def(&mut self, def: &CdDef) -> Result<(), Error> {
-        def.validate(&self.bed_def)?;
-        self.def = *def;
-        self.u = Units::new(def, &self.bed_def);
-        self.repeat = RepeatHint(0);
+        let u = self.check_def(def)?;
+        if self.n_contacts > 0 && weight_impulse(&u) != weight_impulse(&self.u) {
+            return Err(Error::InvalidArgument);
+        }
+        self.replace_def(def, u);
         Ok(())
+    }
+
+    /// Validates `def` against the bed's definition and returns its units.
+    fn check_def(&self, def: &CdDef) -> Result<Units, Error> {
+        def.validate(&self.bed_def)?;
+        Ok(Units::new(def, &self.bed_def))
+    }
+
+    /// Installs a validated definition and its units.
+    fn replace_def(&mut self, def: &CdDef, u: Units) {
+        self.def = *def;
+        self.u = u;
+        self.repeat = RepeatHint(0);
     }
     /// Replaces the settling options (validated; on error nothing changes).
     pub fn set_settle(&mut self, settle: super::def::SettleDef) -> Result<(), Error> {
@@ -511,6 +533,12 @@ fn check_cd_lengths(
         return Err(Error::StorageTooSmall);
     }
     Ok(())
+}
+
+/// The weight impulse m̄ g Δt of a definition's units (mass·d/s): the scale of the stored
+/// impulses (`CdMut::set_def`).
+fn weight_impulse(u: &Units) -> f64 {
+    u.mass_mean * u.g * u.h
 }
 
 impl<'a> CdMut<'a> {
@@ -675,6 +703,33 @@ impl<'a> CdMut<'a> {
         b.rest = 0;
         self.st.quiet = 0;
         self.st.repeat = RepeatHint(0);
+        Ok(())
+    }
+
+    /// Replaces the whole CD definition like [`CdState::set_def`] (validated; on error nothing
+    /// changes), and when the new definition changes the weight impulse m̄ g Δt (density,
+    /// gravity, Δt or the diameter in metres), multiplies every stored impulse by the ratio of
+    /// the new to the old one, so that the warm start keeps its loads in units of the mean
+    /// disk's weight (fuzz finding F23). A ratio that is not a normal number (a change by more
+    /// than about 1e308) clears the impulses instead. The same scale leaves every bit as it was.
+    pub fn set_def(&mut self, def: &CdDef) -> Result<(), Error> {
+        let u = self.st.check_def(def)?;
+        let k = weight_impulse(&u) / weight_impulse(&self.st.u);
+        self.st.replace_def(def, u);
+        if k != 1.0 {
+            let keep = k.is_normal();
+            for c in self.contacts[..self.st.n_contacts as usize].iter_mut() {
+                if keep {
+                    c.pn *= k;
+                    c.pt *= k;
+                    c.m *= k;
+                } else {
+                    c.pn = 0.0;
+                    c.pt = 0.0;
+                    c.m = 0.0;
+                }
+            }
+        }
         Ok(())
     }
 

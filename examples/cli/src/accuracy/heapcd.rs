@@ -119,9 +119,10 @@ impl Cd {
         self.cst.set_solver(s)
     }
 
-    /// Replaces the whole CD definition.
+    /// Replaces the whole CD definition (`CdMut::set_def`: the warm start is rescaled to the
+    /// new weight impulse).
     pub fn set_def(&mut self, d: &CdDef) -> Result<(), granbed::Error> {
-        self.cst.set_def(d)
+        self.cd().set_def(d)
     }
 
     /// Mechanical energy of the mobile disks, kinetic + potential (m_i g y_i), in units of
