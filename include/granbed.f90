@@ -295,7 +295,8 @@ module granbed
         gb_bed_snapshot_size, gb_bed_snapshot_save, gb_bed_snapshot_restore_size, &
         gb_bed_snapshot_restore, gb_cd_def_default, gb_cd_align, gb_cd_size, gb_cd_init, &
         gb_cd_deinit, gb_cd_as_bed, gb_cd_set_def, gb_cd_step, gb_cd_deposit, gb_cd_relax, &
-        gb_cd_counters, gb_cd_last_step, gb_cd_info, gb_cd_state_hash, gb_cd_force_bearing, &
+        gb_cd_release, gb_cd_run_until_settled, gb_cd_counters, gb_cd_last_step, gb_cd_info, &
+        gb_cd_state_hash, gb_cd_force_bearing, &
         gb_cd_bodies, gb_cd_forces, gb_cd_net_forces, gb_cd_snapshot_size, &
         gb_cd_snapshot_save, gb_cd_snapshot_restore_size, gb_cd_snapshot_restore, gb_string
 
@@ -588,6 +589,25 @@ module granbed
             type(GbRunSummary), intent(out) :: out
             integer(c_int32_t) :: status
         end function gb_cd_deposit
+
+        !> Releases the next disk of the drop sequence (no step); its index in out_index.
+        function gb_cd_release(bed, out_index) bind(C, name="gb_cd_release") result(status)
+            import :: c_int32_t, c_ptr, c_size_t
+            type(c_ptr), value :: bed
+            integer(c_size_t), intent(out) :: out_index
+            integer(c_int32_t) :: status
+        end function gb_cd_release
+
+        !> Steps until settled or max_steps steps; out_settled 1 if the last step settled it.
+        function gb_cd_run_until_settled(bed, max_steps, out, out_settled) &
+                bind(C, name="gb_cd_run_until_settled") result(status)
+            import :: c_int32_t, c_ptr, GbRunSummary
+            type(c_ptr), value :: bed
+            integer(c_int32_t), value :: max_steps
+            type(GbRunSummary), intent(out) :: out
+            integer(c_int32_t), intent(out) :: out_settled
+            integer(c_int32_t) :: status
+        end function gb_cd_run_until_settled
 
         !> Relaxes the bed until settled; displacement: c_loc(array) with cap >= gb_bed_len, or
         !> c_null_ptr with cap 0.

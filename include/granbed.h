@@ -1489,6 +1489,46 @@ GB_MUST_USE GbStatus gb_cd_step(struct GbCdBed *bed, struct GbStepStats *out);
 GB_MUST_USE GbStatus gb_cd_deposit(struct GbCdBed *bed, size_t n, struct GbRunSummary *out);
 
 /**
+ * Releases the next disk of the bed's drop sequence at rest just above the bed, as
+ * `gb_cd_deposit` does for each of its disks (`docs/cd.md`, section 6), takes no step, and
+ * writes the disk's index to `*out_index`. With `gb_cd_run_until_settled` it lets a C driver
+ * stop a CD deposition while a disk falls (to save a snapshot, say) and go on later: for each
+ * disk, `gb_cd_release` then `gb_cd_run_until_settled` with the settle cap of the definition
+ * (`GbCdDef::settle_max_steps`), in one call or in chunks whose steps add up to it, gives the
+ * very bits of `gb_cd_deposit(bed, 1, ...)`, except that only `gb_cd_deposit` counts a disk
+ * that reached the cap in `GbCdCounters::settle_cap_hits` (which the state hash covers).
+ *
+ * With no disk place left it returns `GB_STATUS_CAPACITY_EXCEEDED` and the bed is unchanged.
+ *
+ * # Safety
+ * As `gb_cd_step`, with `out_index` a writable `size_t` outside the bed.
+ */
+GB_MUST_USE GbStatus gb_cd_release(struct GbCdBed *bed, size_t *out_index);
+
+/**
+ * Steps the bed until it has settled (every mobile disk below the settle speed for
+ * `settle_steps` consecutive steps, counted across calls: `GbCdInfo::quiet_steps`) or
+ * `max_steps` steps were taken; writes the steps' summary to `*out` (`disks` 0) and 1 to
+ * `*out_settled` if the last step completed the quiet count, else 0 (always 0 for
+ * `max_steps == 0`, which takes no step). Calls compose: `(a)` then `(b)` steps exactly as
+ * `(a + b)` when the first did not settle. The second half of one disk of `gb_cd_deposit`
+ * (see `gb_cd_release`).
+ *
+ * A step that needs more contacts than the contact capacity stops the run with
+ * `GB_STATUS_CONTACT_CAPACITY_EXCEEDED`, as in `gb_cd_deposit`: the steps before stay, the
+ * refused one is not applied, no output is written.
+ *
+ * # Safety
+ * As `gb_cd_step`, with `out` a writable `GbRunSummary` and `out_settled` a writable
+ * `uint32_t`, both outside the bed.
+ */
+GB_MUST_USE
+GbStatus gb_cd_run_until_settled(struct GbCdBed *bed,
+                                 uint32_t max_steps,
+                                 struct GbRunSummary *out,
+                                 uint32_t *out_settled);
+
+/**
  * Relaxes the bed as it is (the paper's relaxation of a CA packing; `docs/cd.md`, section 6):
  * every velocity and displacement set to zero, then steps until settled (at most
  * `relax_max_steps`). Writes the summary to `*out` and, unless `displacement` is NULL (with

@@ -1140,6 +1140,50 @@ mod imp {
         })())
     }
 
+    pub(super) unsafe fn release(bed: *mut GbCdBed, out_index: *mut usize) -> GbStatus {
+        ptr::status((|| {
+            let out = ptr::output(out_index)?;
+            // Safety: forwarded contract.
+            let (mut b, span) = unsafe { view_mut(bed) }?;
+            span.disjoint(out.cast_const(), 1)?;
+            let st = b.bed().state();
+            if st.len() >= st.capacity() {
+                return Err(GbStatus::CapacityExceeded);
+            }
+            // Cannot fail: a place is left (checked above), and a release takes no step.
+            let k = b.release().map_err(GbStatus::from)?;
+            // Safety: non-NULL, aligned, outside the bed (checked), writable (contract).
+            unsafe { out.write(k) };
+            Ok(())
+        })())
+    }
+
+    pub(super) unsafe fn run_until_settled(
+        bed: *mut GbCdBed,
+        max_steps: u32,
+        out: *mut GbRunSummary,
+        out_settled: *mut u32,
+    ) -> GbStatus {
+        ptr::status((|| {
+            let out = ptr::output(out)?;
+            let settled = ptr::output(out_settled)?;
+            // Safety: forwarded contract.
+            let (mut b, span) = unsafe { view_mut(bed) }?;
+            span.disjoint(out.cast_const(), 1)?;
+            span.disjoint(settled.cast_const(), 1)?;
+            let mut sum = RunSummary::default();
+            let done = b
+                .run_until_settled(max_steps, &mut sum)
+                .map_err(run_error)?;
+            // Safety: both non-NULL, aligned, outside the bed (checked), writable (contract).
+            unsafe {
+                out.write(sum.into());
+                settled.write(u32::from(done));
+            }
+            Ok(())
+        })())
+    }
+
     pub(super) unsafe fn relax(
         bed: *mut GbCdBed,
         displacement: *mut f64,
@@ -1526,6 +1570,54 @@ pub unsafe extern "C" fn gb_cd_deposit(
 ) -> GbStatus {
     // Safety: forwarded contract.
     gated!(unsafe { imp::deposit(bed, n, out) }; bed, n, out)
+}
+
+/// Releases the next disk of the bed's drop sequence at rest just above the bed, as
+/// `gb_cd_deposit` does for each of its disks (`docs/cd.md`, section 6), takes no step, and
+/// writes the disk's index to `*out_index`. With `gb_cd_run_until_settled` it lets a C driver
+/// stop a CD deposition while a disk falls (to save a snapshot, say) and go on later: for each
+/// disk, `gb_cd_release` then `gb_cd_run_until_settled` with the settle cap of the definition
+/// (`GbCdDef::settle_max_steps`), in one call or in chunks whose steps add up to it, gives the
+/// very bits of `gb_cd_deposit(bed, 1, ...)`, except that only `gb_cd_deposit` counts a disk
+/// that reached the cap in `GbCdCounters::settle_cap_hits` (which the state hash covers).
+///
+/// With no disk place left it returns `GB_STATUS_CAPACITY_EXCEEDED` and the bed is unchanged.
+///
+/// # Safety
+/// As `gb_cd_step`, with `out_index` a writable `size_t` outside the bed.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gb_cd_release(bed: *mut GbCdBed, out_index: *mut usize) -> GbStatus {
+    // Safety: forwarded contract.
+    gated!(unsafe { imp::release(bed, out_index) }; bed, out_index)
+}
+
+/// Steps the bed until it has settled (every mobile disk below the settle speed for
+/// `settle_steps` consecutive steps, counted across calls: `GbCdInfo::quiet_steps`) or
+/// `max_steps` steps were taken; writes the steps' summary to `*out` (`disks` 0) and 1 to
+/// `*out_settled` if the last step completed the quiet count, else 0 (always 0 for
+/// `max_steps == 0`, which takes no step). Calls compose: `(a)` then `(b)` steps exactly as
+/// `(a + b)` when the first did not settle. The second half of one disk of `gb_cd_deposit`
+/// (see `gb_cd_release`).
+///
+/// A step that needs more contacts than the contact capacity stops the run with
+/// `GB_STATUS_CONTACT_CAPACITY_EXCEEDED`, as in `gb_cd_deposit`: the steps before stay, the
+/// refused one is not applied, no output is written.
+///
+/// # Safety
+/// As `gb_cd_step`, with `out` a writable `GbRunSummary` and `out_settled` a writable
+/// `uint32_t`, both outside the bed.
+#[must_use]
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn gb_cd_run_until_settled(
+    bed: *mut GbCdBed,
+    max_steps: u32,
+    out: *mut GbRunSummary,
+    out_settled: *mut u32,
+) -> GbStatus {
+    // Safety: forwarded contract.
+    gated!(unsafe { imp::run_until_settled(bed, max_steps, out, out_settled) };
+        bed, max_steps, out, out_settled)
 }
 
 /// Relaxes the bed as it is (the paper's relaxation of a CA packing; `docs/cd.md`, section 6):

@@ -377,3 +377,148 @@ fn a_ca_bed_is_refused_by_the_cd_functions() {
     }
     assert_eq!(h, 0);
 }
+
+fn counters(b: *const GbCdBed) -> GbCdCounters {
+    let mut k = GbCdCounters::default();
+    // Safety: `b` is a live CD bed, `k` a live local.
+    assert_eq!(unsafe { gb_cd_counters(b, &mut k) }, GbStatus::Ok);
+    k
+}
+
+fn bodies(b: *const GbCdBed) -> Vec<GbBody> {
+    let mut v = vec![GbBody::default(); 64];
+    let mut n = 0;
+    // Safety: `b` is a live CD bed; `v` holds 64 bodies; `n` a live local.
+    let s = unsafe { gb_cd_bodies(b, v.as_mut_ptr(), v.len(), &mut n) };
+    assert_eq!(s, GbStatus::Ok);
+    v.truncate(n);
+    v
+}
+
+#[test]
+fn release_and_run_until_settled_in_chunks_give_the_bits_of_deposit() {
+    // Bed A deposits in one call; bed B releases each disk and settles it in chunks of 3 steps,
+    // continuing on a memcpy'd copy of its block after every chunk (a cut while a disk falls).
+    let (_ma, a) = cd_bed(0, N, 0);
+    let (mut mb, b0) = cd_bed(0, 0, 0);
+    let mut b = b0;
+    let cap_steps = cd_def().settle_max_steps;
+    for i in 0..N {
+        let before = bodies(b).len();
+        let mut k = usize::MAX;
+        // Safety: `b` is a live CD bed, `k` a live local.
+        assert_eq!(unsafe { gb_cd_release(b, &mut k) }, GbStatus::Ok);
+        assert_eq!(k, before, "disk {i}: the index of the released disk");
+        let mut left = cap_steps;
+        while left > 0 {
+            let (mut run, mut settled) = (GbRunSummary::default(), 7u32);
+            let chunk = left.min(3);
+            // Safety: as above.
+            let s = unsafe { gb_cd_run_until_settled(b, chunk, &mut run, &mut settled) };
+            assert_eq!(s, GbStatus::Ok);
+            assert!(settled <= 1 && run.disks == 0);
+            assert!(run.steps >= 1 && run.steps <= chunk as u64);
+            left -= run.steps as u32;
+            if settled == 1 {
+                break;
+            }
+            assert_eq!(run.steps, chunk as u64, "stopped early without settling");
+            let copy = mb.memcpy();
+            mb = copy;
+            b = mb.ptr().cast();
+        }
+    }
+    let (ka, kb) = (counters(a), counters(b));
+    // Only gb_cd_deposit counts a disk that reached the settle cap.
+    assert_eq!(
+        GbCdCounters {
+            settle_cap_hits: ka.settle_cap_hits,
+            ..kb
+        },
+        ka
+    );
+    assert_eq!(bodies(a), bodies(b));
+    let (mut ha, mut hb) = (0, 0);
+    // Safety: both are live CD beds (viewed as beds), the hashes live locals.
+    unsafe {
+        assert_eq!(gb_bed_state_hash(as_bed(a), &mut ha), GbStatus::Ok);
+        assert_eq!(gb_bed_state_hash(as_bed(b), &mut hb), GbStatus::Ok);
+    }
+    assert_eq!(ha, hb);
+    if !cfg!(miri) {
+        // The test scene settles every disk well inside the cap: then every bit agrees.
+        assert_eq!(ka.settle_cap_hits, 0);
+        assert_eq!(cd_hash(a), cd_hash(b));
+    }
+}
+
+#[test]
+fn refused_release_and_run_until_settled_change_nothing() {
+    let (d, c) = (def(), cd_def());
+    let (cap, _) = caps(&d);
+    let (_m, b) = cd_bed(0, 1, 0);
+    let h = cd_hash(b);
+    let mut k = 77usize;
+    let (mut run, mut settled) = (
+        GbRunSummary {
+            steps: 77,
+            ..Default::default()
+        },
+        77u32,
+    );
+    // Safety: `b` is live; every other pointer is a live local, NULL, or inside the bed.
+    unsafe {
+        assert_eq!(gb_cd_release(b, null_mut()), GbStatus::NullArgument);
+        assert_eq!(
+            gb_cd_release(b, b.cast::<u8>().add(64).cast()),
+            GbStatus::InvalidArgument
+        );
+        assert_eq!(gb_cd_release(null_mut(), &mut k), GbStatus::NullArgument);
+        assert_eq!(
+            gb_cd_run_until_settled(b, 5, null_mut(), &mut settled),
+            GbStatus::NullArgument
+        );
+        assert_eq!(
+            gb_cd_run_until_settled(b, 5, &mut run, null_mut()),
+            GbStatus::NullArgument
+        );
+        assert_eq!(
+            gb_cd_run_until_settled(b, 5, &mut run, b.cast::<u8>().add(64).cast()),
+            GbStatus::InvalidArgument
+        );
+    }
+    assert_eq!(cd_hash(b), h);
+    assert_eq!((k, run.steps, settled), (77, 77, 77));
+    // No step asked: nothing done, not settled.
+    // Safety: as above.
+    let s = unsafe { gb_cd_run_until_settled(b, 0, &mut run, &mut settled) };
+    assert_eq!(s, GbStatus::Ok);
+    assert_eq!((run.steps, settled), (0, 0));
+    assert_eq!(cd_hash(b), h);
+    // A full bed: no place left, nothing released.
+    let mut full = GbRunSummary::default();
+    let left = cap - bodies(b).len();
+    // Safety: as above.
+    unsafe {
+        assert_eq!(gb_cd_deposit(b, left, &mut full), GbStatus::Ok);
+    }
+    let hf = cd_hash(b);
+    // Safety: as above.
+    let s = unsafe { gb_cd_release(b, &mut k) };
+    assert_eq!(s, GbStatus::CapacityExceeded);
+    assert_eq!((k, cd_hash(b)), (77, hf));
+    // Contact capacity: the step is refused, no output written.
+    let bytes = cd_size(&d, &c, cap, 1);
+    let mut m = Mem::new(bytes);
+    let mut t = null_mut();
+    // Safety: `m` holds `bytes` bytes; the other pointers are live locals.
+    let s = unsafe { gb_cd_init(m.ptr(), bytes, &d, &c, cap, 1, 2, &mut t) };
+    assert_eq!(s, GbStatus::Ok);
+    let ht = cd_hash(t);
+    run.steps = 77;
+    settled = 77;
+    // Safety: `t` is live.
+    let s = unsafe { gb_cd_run_until_settled(t, 5, &mut run, &mut settled) };
+    assert_eq!(s, GbStatus::ContactCapacityExceeded);
+    assert_eq!((run.steps, settled, cd_hash(t)), (77, 77, ht));
+}

@@ -30,6 +30,8 @@ fn every_cd_function_is_unsupported() {
             gb_cd_step(bed, &mut GbStepStats::default()),
             gb_cd_deposit(bed, 1, &mut GbRunSummary::default()),
             gb_cd_relax(bed, null_mut(), 0, &mut GbRelaxSummary::default()),
+            gb_cd_release(bed, &mut n),
+            gb_cd_run_until_settled(bed, 1, &mut GbRunSummary::default(), &mut 0),
             gb_cd_counters(bed, &mut GbCdCounters::default()),
             gb_cd_last_step(bed, &mut GbStepStats::default()),
             gb_cd_info(bed, &mut GbCdInfo::default()),

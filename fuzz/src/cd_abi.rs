@@ -7,7 +7,8 @@
 //! Input: a bed definition (small scenes mostly; sometimes every field fuzzed), a `GbCdDef` with
 //! up to eight fields fuzzed (NaN, ±inf, 0, negative, huge, subnormal, any bits; enums and the
 //! cookie any `uint32_t`), disk and contact capacities (too few contacts on purpose sometimes),
-//! CA disks, then up to 40 calls: `gb_cd_deposit`, `gb_cd_step`, `gb_cd_relax` (NULL, short
+//! CA disks, then up to 40 calls: `gb_cd_deposit`, `gb_cd_release` followed by
+//! `gb_cd_run_until_settled` (0-7 steps), `gb_cd_step`, `gb_cd_relax` (NULL, short
 //! and long displacement buffers), every reader with short and exact buffers, `gb_cd_set_def`
 //! (fuzzed), a snapshot save and restore (same and larger capacities), damaged snapshots over
 //! the live bed (truncated, one bit flipped, too small capacities, a CA snapshot), forged
@@ -18,7 +19,8 @@
 //! - every call returns a status it documents, never `GB_STATUS_INVARIANT` or `_PANIC` (a
 //!   forged snapshot's bed may break invariants when stepped: allowed there only);
 //! - a refused call wrote no output (sentinels) and left the bed as it was (CD state hash),
-//!   except the documented partial failure of `gb_cd_deposit` / `gb_cd_relax` on contact
+//!   except the documented partial failure of `gb_cd_deposit` / `gb_cd_relax` /
+//!   `gb_cd_run_until_settled` on contact
 //!   capacity; `gb_cd_size` and `gb_cd_init` (and the two restore functions) refuse alike, and
 //!   a refused init or restore leaves its memory untouched;
 //! - after every call that changed the bed, what C can read is sound: finite disks, bodies
@@ -492,6 +494,8 @@ fn restore_fresh(bytes: &[u8], cap: usize, ccap: usize) -> Option<Live> {
 #[derive(Clone, Copy, Debug)]
 enum Call {
     Deposit(usize),
+    Release,
+    Settle(u32),
     Step,
     Relax,
     SetDef(GbCdDef),
@@ -502,6 +506,8 @@ fn apply(b: *mut GbCdBed, c: Call) -> GbStatus {
     unsafe {
         match c {
             Call::Deposit(n) => gb_cd_deposit(b, n, &mut GbRunSummary::default()),
+            Call::Release => gb_cd_release(b, &mut 0),
+            Call::Settle(n) => gb_cd_run_until_settled(b, n, &mut GbRunSummary::default(), &mut 0),
             Call::Step => gb_cd_step(b, &mut GbStepStats::default()),
             Call::Relax => gb_cd_relax(b, null_mut(), 0, &mut GbRelaxSummary::default()),
             Call::SetDef(d) => gb_cd_set_def(b, &d),
@@ -610,8 +616,54 @@ pub fn cd_abi(data: &[u8]) {
             eprintln!("op {op}");
         }
         match op {
+            // A deposition cut while the disk falls: release, then 0-7 steps of settling
+            // (refused on a full bed, unchanged; partial on contact capacity).
+            1 => {
+                let mut k = 77usize;
+                let len = disks(b).len();
+                // Safety: live bed and local.
+                let s = unsafe { gb_cd_release(b, &mut k) };
+                expect(
+                    s,
+                    &[GbStatus::Ok, GbStatus::CapacityExceeded],
+                    "gb_cd_release",
+                );
+                log.push((Call::Release, s));
+                if s == GbStatus::Ok {
+                    assert_eq!(k, len, "released disk index");
+                    assert_eq!(disks(b).len(), len + 1);
+                } else {
+                    assert_eq!(k, 77, "release wrote on failure");
+                    assert_eq!(cd_hash(b), before, "refused release changed the bed");
+                }
+                let max = (inp.u8() % 8) as u32;
+                let mut out = GbRunSummary {
+                    steps: 0xDEAD,
+                    ..GbRunSummary::default()
+                };
+                let mut settled = 77u32;
+                // Safety: live bed and locals.
+                let s = unsafe { gb_cd_run_until_settled(b, max, &mut out, &mut settled) };
+                expect(
+                    s,
+                    &[GbStatus::Ok, GbStatus::ContactCapacityExceeded],
+                    "gb_cd_run_until_settled",
+                );
+                log.push((Call::Settle(max), s));
+                if s == GbStatus::Ok {
+                    assert!(settled <= 1 && out.disks == 0, "settle {settled} {out:?}");
+                    assert!(out.steps <= max as u64 && (settled == 1 || out.steps == max as u64));
+                    assert!(out.residual_max.is_finite() && out.penetration_max.is_finite());
+                } else {
+                    assert_eq!(
+                        (out.steps, settled),
+                        (0xDEAD, 77),
+                        "settle wrote on failure"
+                    );
+                }
+            }
             // CD deposition: all or nothing on disk capacity; partial on contact capacity.
-            0 | 1 => {
+            0 => {
                 let n = match inp.u8() % 5 {
                     0 => 0,
                     1 | 2 => 1,

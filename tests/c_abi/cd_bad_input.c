@@ -113,6 +113,7 @@ int main(void)
     uint64_t u;
     GbStepStats st;
     GbRunSummary run;
+    uint32_t u32 = 0;
     GbRelaxSummary rs;
     GbCdCounters cnt;
     GbCdInfo info;
@@ -183,6 +184,11 @@ int main(void)
     EXPECT_SAME(gb_cd_step(bed, NULL), GB_STATUS_NULL_ARGUMENT);
     EXPECT_SAME(gb_cd_deposit(NULL, 1, &run), GB_STATUS_NULL_ARGUMENT);
     EXPECT_SAME(gb_cd_deposit(bed, 1, NULL), GB_STATUS_NULL_ARGUMENT);
+    EXPECT_SAME(gb_cd_release(NULL, &sz), GB_STATUS_NULL_ARGUMENT);
+    EXPECT_SAME(gb_cd_release(bed, NULL), GB_STATUS_NULL_ARGUMENT);
+    EXPECT_SAME(gb_cd_run_until_settled(NULL, 5, &run, &u32), GB_STATUS_NULL_ARGUMENT);
+    EXPECT_SAME(gb_cd_run_until_settled(bed, 5, NULL, &u32), GB_STATUS_NULL_ARGUMENT);
+    EXPECT_SAME(gb_cd_run_until_settled(bed, 5, &run, NULL), GB_STATUS_NULL_ARGUMENT);
     EXPECT_SAME(gb_cd_relax(NULL, disp, cap, &rs), GB_STATUS_NULL_ARGUMENT);
     EXPECT_SAME(gb_cd_relax(bed, NULL, cap, &rs), GB_STATUS_NULL_ARGUMENT);
     EXPECT_SAME(gb_cd_relax(bed, disp, cap, NULL), GB_STATUS_NULL_ARGUMENT);
@@ -362,7 +368,13 @@ int main(void)
                 GB_STATUS_MISALIGNED);
     EXPECT_SAME(gb_cd_as_bed(bed, (const GbBed **)(void *)(scratch + 1)), GB_STATUS_MISALIGNED);
     EXPECT_SAME(gb_cd_set_def(bed, (const GbCdDef *)(void *)(scratch + 4)), GB_STATUS_MISALIGNED);
+    EXPECT_SAME(gb_cd_release(bed, (size_t *)(void *)(scratch + 1)), GB_STATUS_MISALIGNED);
+    EXPECT_SAME(gb_cd_run_until_settled(bed, 5, &run, (uint32_t *)(void *)(scratch + 1)),
+                GB_STATUS_MISALIGNED);
     EXPECT_SAME(gb_cd_step(bed, (GbStepStats *)(void *)(mem_a + 64)), GB_STATUS_INVALID_ARGUMENT);
+    EXPECT_SAME(gb_cd_release(bed, (size_t *)(void *)(mem_a + 64)), GB_STATUS_INVALID_ARGUMENT);
+    EXPECT_SAME(gb_cd_run_until_settled(bed, 5, (GbRunSummary *)(void *)(mem_a + 64), &u32),
+                GB_STATUS_INVALID_ARGUMENT);
     EXPECT_SAME(gb_cd_deposit(bed, 1, (GbRunSummary *)(void *)(mem_a + 64)),
                 GB_STATUS_INVALID_ARGUMENT);
     EXPECT_SAME(gb_cd_relax(bed, (double *)(void *)(mem_a + 64), cap, &rs),
@@ -465,6 +477,13 @@ int main(void)
         CHECK(run.steps == 77 && len_of(small) == base + 1);
         EXPECT(gb_cd_counters(small, &cnt), GB_STATUS_OK);
         CHECK(cnt.released == 1 && cnt.steps == 0 && cnt.capacity_refusals == 1);
+        /* Settling it is refused alike, nothing written; a second release is fine. */
+        run.steps = 77;
+        u32 = 77;
+        EXPECT(gb_cd_run_until_settled(small, 4, &run, &u32), GB_STATUS_CONTACT_CAPACITY_EXCEEDED);
+        CHECK(run.steps == 77 && u32 == 77 && len_of(small) == base + 1);
+        EXPECT(gb_cd_release(small, &sz), GB_STATUS_OK);
+        CHECK(sz == base + 1 && len_of(small) == base + 2);
         EXPECT(gb_cd_deinit(small), GB_STATUS_OK);
     }
 

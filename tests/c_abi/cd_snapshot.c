@@ -12,7 +12,9 @@
  *     (bytes written with stdio and read back), into larger disk and contact capacities, and
  *     over a live CD bed of another scene; its old memory is then poisoned and freed. After
  *     every chunk Y's CD state hash equals X's; at the end R, X and Y have the same hash, which
- *     is printed ("hash=0x...", compared with the Rust API by the test that runs this).
+ *     is printed ("hash=0x...", compared with the Rust API by the test that runs this). Bed Z
+ *     is cut while disks fall: gb_cd_release, then gb_cd_run_until_settled two steps at a
+ *     time, a hop as Y's after every call; it ends on R's hash too.
  * (b) Damage. A snapshot taken mid-deposition, with every byte flipped (one bit, and all
  *     eight) and cut at every length, is refused with GB_STATUS_BAD_SNAPSHOT by
  *     gb_cd_snapshot_restore_size, and by gb_cd_snapshot_restore over a live target bed (its
@@ -151,6 +153,42 @@ static GbCdBed *hop(GbCdBed *y, void **ymem, size_t *ybytes, int k)
     return r;
 }
 
+/* (a), cut while a disk falls: bed Z releases each disk with gb_cd_release and settles it with
+ * gb_cd_run_until_settled, two steps per call (the settle cap of the definition in all), and
+ * is saved and restored by the hops of Y after every call, mid-fall included; then the same
+ * `n_steps` steps, one hop after each. Returns Z's hash (Y's memory is reused for Z). */
+static uint64_t falling(void **zm, size_t *zb, int k)
+{
+    size_t i, s, idx = 0, len = 0;
+    int mid_fall = 0;
+    GbCdBed *z;
+    free(*zm);
+    z = new_cd(&bdef, cap, ccap, zm, zb);
+    for (i = 0; i < n_disks; i++) {
+        uint32_t left = cdef.settle_max_steps, settled = 0;
+        GbRunSummary run;
+        const GbBed *v = NULL;
+        OK(gb_cd_as_bed(z, &v));
+        OK(gb_bed_len(v, &len));
+        OK(gb_cd_release(z, &idx));
+        CHECK(idx == len);
+        while (left > 0 && !settled) {
+            uint32_t chunk = left < 2 ? left : 2;
+            OK(gb_cd_run_until_settled(z, chunk, &run, &settled));
+            CHECK(run.steps >= 1 && run.steps <= chunk && run.disks == 0);
+            left -= (uint32_t)run.steps;
+            mid_fall += !settled;
+            z = hop(z, zm, zb, k++ % 4);
+        }
+    }
+    CHECK(mid_fall > 0);
+    for (s = 0; s < n_steps; s++) {
+        step(z);
+        z = hop(z, zm, zb, k++ % 4);
+    }
+    return cd_hash(z);
+}
+
 /* (a) */
 static uint64_t resume(void)
 {
@@ -187,6 +225,12 @@ static uint64_t resume(void)
     CHECK(cd_hash(r) == cd_hash(y));
     {
         uint64_t h = cd_hash(r);
+        GbCdCounters kr;
+        OK(gb_cd_counters(r, &kr));
+        /* Z equals R bit for bit only if no disk of R reached the settle cap (which only
+         * gb_cd_deposit counts): this scene settles every disk well inside it. */
+        CHECK(kr.settle_cap_hits == 0);
+        CHECK(falling(&ym, &yb, k) == h);
         free(rm);
         free(xm);
         free(ym);

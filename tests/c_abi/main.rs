@@ -473,6 +473,7 @@ fn fortran_param(c: &str, next: Option<&str>) -> (String, String) {
         _ if buffer && c.ends_with(" *") => s("type(c_ptr)", "value"),
         "size_t *" => s("integer(c_size_t)", "intent(out)"),
         "uint64_t *" => s("integer(c_int64_t)", "intent(out)"),
+        "uint32_t *" => s("integer(c_int32_t)", "intent(out)"),
         _ => {
             if let Some(t) = c
                 .strip_prefix("const struct ")
