@@ -42,7 +42,8 @@ pub const KIND_CA: u32 = 1;
 /// The field list of the version-1 CA payload; its hash is the layout hash.
 const LAYOUT: &str = concat!("v1 ca: ", bed_layout!(), " disks:len*(x y r):f64");
 
-/// Hash of [`LAYOUT`] (FNV-1a 64).
+/// FNV-1a 64 hash of the version-1 CA payload's field list (the layout a snapshot names, so a
+/// reader of another layout refuses it).
 pub fn layout_hash() -> u64 {
     format::layout_hash(LAYOUT)
 }

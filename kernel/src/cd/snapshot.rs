@@ -26,7 +26,7 @@
 //! Not saved, because it is rebuilt exactly or is scratch: the grid (rebuilt by inserting disks
 //! `0..len` in order, which is the order both the CD step's rebuild and every insertion use),
 //! the derived units (recomputed from the definition), the streams' internal state (PCG
-//! jump-ahead from seed, id and draw count), the per-step [`Slot`](super::Slot) scratch and the
+//! jump-ahead from seed, id and draw count), the per-step [`Slot`] scratch and the
 //! bodies' Krylov scratch (overwritten before use in every step).
 //!
 //! A deposition call (`CdMut::deposit(n)`) is one call: a snapshot is taken between calls. To cut
