@@ -77,6 +77,10 @@ pub struct CdArgs {
     /// 1; 2 = corrections after 10, 30, 70, ... sweeps).
     #[arg(long = "cd-krylov-growth", value_name = "FACTOR", default_value_t = CdDef::default().solver.krylov_growth)]
     pub krylov_growth: u32,
+    /// CD position projection: most Gauss-Seidel sweeps per step that close gaps (at least 1),
+    /// followed by at most ten times as many that only remove overlaps (docs/cd.md §3 step 6).
+    #[arg(long = "cd-projection-sweeps", value_name = "N", default_value_t = CdDef::default().solver.projection_sweeps)]
+    pub projection_sweeps: u32,
 }
 
 /// `--cd-closing`: the kernel's `ClosingLaw`.
@@ -129,6 +133,7 @@ impl CdArgs {
             sleep_speed: d.solver.sleep_speed,
             stall_sweeps: d.solver.stall_sweeps,
             krylov_growth: d.solver.krylov_growth,
+            projection_sweeps: d.solver.projection_sweeps,
         }
     }
 
@@ -147,6 +152,7 @@ impl CdArgs {
         d.solver.sleep_speed = self.sleep_speed;
         d.solver.stall_sweeps = self.stall_sweeps;
         d.solver.krylov_growth = self.krylov_growth;
+        d.solver.projection_sweeps = self.projection_sweeps;
         d
     }
 
@@ -158,7 +164,8 @@ impl CdArgs {
                 &format!(
                     "CD parameters (--cd-tol {}, --cd-dt {}, --cd-vmax {}, --cd-max-sweeps {}, \
                      --cd-settle-max-steps {}, --cd-projection {}, --cd-sleep {}, --cd-wake {}, \
-                     --cd-sleep-speed {}, --cd-stall {}, --cd-krylov-growth {})",
+                     --cd-sleep-speed {}, --cd-stall {}, --cd-krylov-growth {}, \
+                     --cd-projection-sweeps {})",
                     self.tolerance,
                     self.dt,
                     self.v_max,
@@ -169,7 +176,8 @@ impl CdArgs {
                     self.wake,
                     self.sleep_speed,
                     self.stall_sweeps,
-                    self.krylov_growth
+                    self.krylov_growth,
+                    self.projection_sweeps
                 ),
                 e,
             )
@@ -404,11 +412,20 @@ mod tests {
 
     #[test]
     fn the_solver_flags_reach_the_definition_and_come_back() {
-        let f = Flags::try_parse_from(["x", "--cd-stall", "100", "--cd-krylov-growth", "2"])
-            .expect("flags parse");
+        let f = Flags::try_parse_from([
+            "x",
+            "--cd-stall",
+            "100",
+            "--cd-krylov-growth",
+            "2",
+            "--cd-projection-sweeps",
+            "200",
+        ])
+        .expect("flags parse");
         let d = f.cd.def();
         assert_eq!(d.solver.stall_sweeps, 100);
         assert_eq!(d.solver.krylov_growth, 2);
+        assert_eq!(d.solver.projection_sweeps, 200);
         assert_eq!(CdArgs::from_def(&d), f.cd);
         let bare = Flags::try_parse_from(["x"]).expect("defaults parse");
         assert_eq!(bare.cd.def(), CdDef::default());

@@ -354,6 +354,13 @@ fn bad_cd_flags_exit_2_with_a_message_and_no_panic() {
         &["sweep", "--model", "cd", "--cd-settle-max-steps", "0"],
         &["sweep", "--model", "cd", "--cd-krylov-growth", "0"],
         &["sweep", "--model", "cd", "--cd-stall", "-1"],
+        &[
+            "sweep",
+            "--model",
+            "ca-relax",
+            "--cd-projection-sweeps",
+            "0",
+        ],
         &["sweep", "--model", "cd", "--cd-tol", "x"],
         &["sweep", "--cd-tol", "0"],
         &["bed", "--model", "cd", "--cd-vmax", "-1"],
