@@ -81,6 +81,10 @@ pub struct CdArgs {
     /// followed by at most ten times as many that only remove overlaps (docs/cd.md §3 step 6).
     #[arg(long = "cd-projection-sweeps", value_name = "N", default_value_t = CdDef::default().solver.projection_sweeps)]
     pub projection_sweeps: u32,
+    /// CD solver: most sweeps of a fully cold step (the first step of a relaxation: no stall
+    /// guard, a Krylov correction every 10 sweeps; at least 1; docs/stability.md, finding 12).
+    #[arg(long = "cd-cold-max-sweeps", value_name = "N", default_value_t = CdDef::default().solver.cold_max_sweeps)]
+    pub cold_max_sweeps: u32,
 }
 
 /// `--cd-closing`: the kernel's `ClosingLaw`.
@@ -134,6 +138,7 @@ impl CdArgs {
             stall_sweeps: d.solver.stall_sweeps,
             krylov_growth: d.solver.krylov_growth,
             projection_sweeps: d.solver.projection_sweeps,
+            cold_max_sweeps: d.solver.cold_max_sweeps,
         }
     }
 
@@ -153,6 +158,7 @@ impl CdArgs {
         d.solver.stall_sweeps = self.stall_sweeps;
         d.solver.krylov_growth = self.krylov_growth;
         d.solver.projection_sweeps = self.projection_sweeps;
+        d.solver.cold_max_sweeps = self.cold_max_sweeps;
         d
     }
 
@@ -165,7 +171,7 @@ impl CdArgs {
                     "CD parameters (--cd-tol {}, --cd-dt {}, --cd-vmax {}, --cd-max-sweeps {}, \
                      --cd-settle-max-steps {}, --cd-projection {}, --cd-sleep {}, --cd-wake {}, \
                      --cd-sleep-speed {}, --cd-stall {}, --cd-krylov-growth {}, \
-                     --cd-projection-sweeps {})",
+                     --cd-projection-sweeps {}, --cd-cold-max-sweeps {})",
                     self.tolerance,
                     self.dt,
                     self.v_max,
@@ -177,7 +183,8 @@ impl CdArgs {
                     self.sleep_speed,
                     self.stall_sweeps,
                     self.krylov_growth,
-                    self.projection_sweeps
+                    self.projection_sweeps,
+                    self.cold_max_sweeps
                 ),
                 e,
             )
@@ -415,17 +422,20 @@ mod tests {
         let f = Flags::try_parse_from([
             "x",
             "--cd-stall",
-            "100",
+            "50",
             "--cd-krylov-growth",
-            "2",
+            "3",
             "--cd-projection-sweeps",
             "200",
+            "--cd-cold-max-sweeps",
+            "3000",
         ])
         .expect("flags parse");
         let d = f.cd.def();
-        assert_eq!(d.solver.stall_sweeps, 100);
-        assert_eq!(d.solver.krylov_growth, 2);
+        assert_eq!(d.solver.stall_sweeps, 50);
+        assert_eq!(d.solver.krylov_growth, 3);
         assert_eq!(d.solver.projection_sweeps, 200);
+        assert_eq!(d.solver.cold_max_sweeps, 3000);
         assert_eq!(CdArgs::from_def(&d), f.cd);
         let bare = Flags::try_parse_from(["x"]).expect("defaults parse");
         assert_eq!(bare.cd.def(), CdDef::default());

@@ -422,9 +422,9 @@ fn moved(c: &Cd) -> f64 {
 
 /// 20 disks stacked exactly vertically on the floor ([`scenes::vertical_stack`]): at θc > 0
 /// they must stay on the axis, at θc = 0 (neutral equilibrium) the drift is reported.
-fn vertical(theta: f64) -> Outcome {
+fn vertical(a: &StressArgs, theta: f64) -> Outcome {
     let v = scenes::vertical_stack();
-    scene(&floor(4.0, theta), &CdDef::default(), &v, 300, move |c| {
+    scene(&floor(4.0, theta), &a.cd(), &v, 300, move |c| {
         let dx = c
             .bed()
             .disks()
@@ -469,29 +469,29 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "theta0",
             what: "CD deposition at theta_c = 0 (mu_r = 0 exactly)",
-            run: |a| deposition(&bed(a.width, 0.0), &CdDef::default(), a.disks, rho_note),
+            run: |a| deposition(&bed(a.width, 0.0), &a.cd(), a.disks, rho_note),
         },
         Case {
             name: "theta90",
             what: "CD deposition at theta_c = 90 (mu_r = inf, long free falls)",
-            run: |a| deposition(&bed(a.width, 90.0), &CdDef::default(), a.disks, rho_note),
+            run: |a| deposition(&bed(a.width, 90.0), &a.cd(), a.disks, rho_note),
         },
         Case {
             name: "column_w2",
             what: "tall narrow column, periodic width 2 d, theta_c 30",
-            run: |a| deposition(&bed(2.0, 30.0), &CdDef::default(), a.column_disks, rho_note),
+            run: |a| deposition(&bed(2.0, 30.0), &a.cd(), a.column_disks, rho_note),
         },
         Case {
             name: "column_w3",
             what: "tall narrow column, periodic width 3 d, theta_c 30",
-            run: |a| deposition(&bed(3.0, 30.0), &CdDef::default(), a.column_disks, rho_note),
+            run: |a| deposition(&bed(3.0, 30.0), &a.cd(), a.column_disks, rho_note),
         },
         Case {
             name: "deep",
             what: "deep bed: CA packing at theta_c 90 (width 32) loaded by CD, 1 cold + 19 warm steps",
             run: |a| {
                 let def = scenes::deep();
-                let c = match Cd::new(&def, &CdDef::default(), a.deep_disks, a.deep_disks, None) {
+                let c = match Cd::new(&def, &a.cd(), a.deep_disks, a.deep_disks, None) {
                     Ok(c) => c,
                     Err(e) => return Outcome::refused(e, "definition refused"),
                 };
@@ -526,7 +526,7 @@ pub fn all() -> Vec<Case> {
             what: "polydisperse, radii 1:3 (mass 1:9), theta_c 30",
             run: |a| {
                 let d = scenes::polydisperse(a.width, 0.5 / 3.0);
-                deposition(&d, &CdDef::default(), a.disks, rho_note)
+                deposition(&d, &a.cd(), a.disks, rho_note)
             },
         },
         Case {
@@ -534,7 +534,7 @@ pub fn all() -> Vec<Case> {
             what: "polydisperse, radii 1:10 (mass 1:100), theta_c 30",
             run: |a| {
                 let d = scenes::polydisperse(a.width, 0.05);
-                deposition(&d, &CdDef::default(), a.disks, rho_note)
+                deposition(&d, &a.cd(), a.disks, rho_note)
             },
         },
         Case {
@@ -542,13 +542,13 @@ pub fn all() -> Vec<Case> {
             what: "polydisperse, radii 1:30 (mass 1:900), theta_c 30",
             run: |a| {
                 let d = scenes::polydisperse(a.width, 0.5 / 30.0);
-                deposition(&d, &CdDef::default(), a.disks, rho_note)
+                deposition(&d, &a.cd(), a.disks, rho_note)
             },
         },
         Case {
             name: "heavy1000",
             what: "a disk 1000x heavier (r 1.58) on three layers of r 0.05 disks, theta_c 40",
-            run: |_| {
+            run: |a| {
                 let r = 0.05;
                 let rb = r * 1000f64.sqrt();
                 let def = BedDef {
@@ -569,7 +569,7 @@ pub fn all() -> Vec<Case> {
                 v.push((4.0, top + rb + 1e-3, rb, false));
                 let n = v.len();
                 let ymax = top + 2.0 * rb + 1e-3;
-                scene(&def, &CdDef::default(), &v, 300, move |c| {
+                scene(&def, &a.cd(), &v, 300, move |c| {
                     let big = c.bed().disks()[n - 1];
                     let sunk = ymax - (big.y + big.r);
                     (
@@ -585,76 +585,58 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "vertical30",
             what: "20 disks stacked exactly vertically on the floor, theta_c 30",
-            run: |_| vertical(30.0),
+            run: |a| vertical(a, 30.0),
         },
         Case {
             name: "vertical0",
             what: "20 disks stacked exactly vertically on the floor, theta_c 0 (neutral)",
-            run: |_| vertical(0.0),
+            run: |a| vertical(a, 0.0),
         },
         Case {
             name: "tangent2",
             what: "a disk placed exactly tangent to two touching disks, theta_c 30",
-            run: |_| {
-                scene(
-                    &floor(4.0, 30.0),
-                    &CdDef::default(),
-                    &scenes::tangent2(),
-                    300,
-                    |c| {
-                        let m = moved(c);
-                        (
-                            m < 1e-6,
-                            format!("largest displacement {m:.1e} d (< 1e-6 required)"),
-                        )
-                    },
-                )
+            run: |a| {
+                scene(&floor(4.0, 30.0), &a.cd(), &scenes::tangent2(), 300, |c| {
+                    let m = moved(c);
+                    (
+                        m < 1e-6,
+                        format!("largest displacement {m:.1e} d (< 1e-6 required)"),
+                    )
+                })
             },
         },
         Case {
             name: "pocket",
             what: "a disk dropped exactly above a symmetric pocket (supports 1.5 d apart), theta_c 30",
-            run: |_| {
-                scene(
-                    &floor(4.0, 30.0),
-                    &CdDef::default(),
-                    &scenes::pocket(),
-                    600,
-                    |c| {
-                        let d = c.bed().disks()[2];
-                        let settled = c.state().quiet_steps() >= 10;
-                        (
-                            settled,
-                            format!(
-                                "rests {:.3} d beside the pocket axis, y {:.4}; settled {settled}",
-                                d.x - 2.0,
-                                d.y
-                            ),
-                        )
-                    },
-                )
+            run: |a| {
+                scene(&floor(4.0, 30.0), &a.cd(), &scenes::pocket(), 600, |c| {
+                    let d = c.bed().disks()[2];
+                    let settled = c.state().quiet_steps() >= 10;
+                    (
+                        settled,
+                        format!(
+                            "rests {:.3} d beside the pocket axis, y {:.4}; settled {settled}",
+                            d.x - 2.0,
+                            d.y
+                        ),
+                    )
+                })
             },
         },
         Case {
             name: "seam",
             what: "a disk resting on two disks that touch across the periodic seam",
-            run: |_| {
-                scene(
-                    &floor(4.0, 30.0),
-                    &CdDef::default(),
-                    &scenes::seam(),
-                    300,
-                    |c| {
-                        let m = moved(c);
-                        let n = c.state().contact_count();
-                        (
-                            m < 1e-6 && n == 5,
-                            format!(
-                                "largest displacement {m:.1e} d (< 1e-6), contacts {n} (5 required)"
-                            ),
-                        )
-                    },
-                )
+            run: |a| {
+                scene(&floor(4.0, 30.0), &a.cd(), &scenes::seam(), 300, |c| {
+                    let m = moved(c);
+                    let n = c.state().contact_count();
+                    (
+                        m < 1e-6 && n == 5,
+                        format!(
+                            "largest displacement {m:.1e} d (< 1e-6), contacts {n} (5 required)"
+                        ),
+                    )
+                })
             },
         },
         Case {
@@ -678,7 +660,7 @@ pub fn all() -> Vec<Case> {
             run: |a| {
                 let cd = CdDef {
                     v_max: 0.003,
-                    ..CdDef::default()
+                    ..a.cd()
                 };
                 deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
             },
@@ -689,7 +671,7 @@ pub fn all() -> Vec<Case> {
             run: |a| {
                 let cd = CdDef {
                     v_max: 3.0,
-                    ..CdDef::default()
+                    ..a.cd()
                 };
                 deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
             },
@@ -702,12 +684,12 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "mur_tiny",
             what: "mu_r -> 0 (theta_c = 0.01 deg, mu_r 1.7e-4)",
-            run: |a| deposition(&bed(a.width, 0.01), &CdDef::default(), a.disks, rho_note),
+            run: |a| deposition(&bed(a.width, 0.01), &a.cd(), a.disks, rho_note),
         },
         Case {
             name: "mur_huge",
             what: "mu_r very large (theta_c = 89.99 deg, mu_r 5730)",
-            run: |a| deposition(&bed(a.width, 89.99), &CdDef::default(), a.disks, rho_note),
+            run: |a| deposition(&bed(a.width, 89.99), &a.cd(), a.disks, rho_note),
         },
         Case {
             name: "mus_tiny",
@@ -715,7 +697,7 @@ pub fn all() -> Vec<Case> {
             run: |a| {
                 let cd = CdDef {
                     mu_s: 1e-3,
-                    ..CdDef::default()
+                    ..a.cd()
                 };
                 deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
             },
@@ -726,7 +708,7 @@ pub fn all() -> Vec<Case> {
             run: |a| {
                 let cd = CdDef {
                     mu_s: 0.0,
-                    ..CdDef::default()
+                    ..a.cd()
                 };
                 deposition(&bed(a.width, 30.0), &cd, a.disks, rho_note)
             },
@@ -745,7 +727,7 @@ pub fn all() -> Vec<Case> {
             name: "tiny_d",
             what: "disks of d = 1e-6 m with dt, v_max scaled (dt 3e-5 s, v_max 3 mm/s: same alpha, same g dt^2/d)",
             run: |a| {
-                let (d0, cd) = (CdDef::default(), scenes::micrometre());
+                let (d0, cd) = (a.cd(), a.tune(scenes::micrometre()));
                 let def = bed(a.width, 30.0);
                 let o = deposition(&def, &cd, a.disks, rho_note);
                 let r = deposition(&def, &d0, a.disks, rho_note);
@@ -763,7 +745,7 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "edges",
             what: "API edges: width 0, capacity 0 and 1, contact capacity 0, a single disk",
-            run: |_| edges(),
+            run: |a| edges(a),
         },
     ]
 }
@@ -771,7 +753,7 @@ pub fn all() -> Vec<Case> {
 fn far(a: &StressArgs, y0: f64) -> Outcome {
     let w = a.width.round().max(2.0);
     let def = floor(w, 30.0);
-    let cd = CdDef::default();
+    let cd = a.cd();
     let n = a.disks;
     let row = w as usize;
     let mut c = match Cd::new(&def, &cd, n + row, 0, None) {
@@ -799,8 +781,8 @@ fn far(a: &StressArgs, y0: f64) -> Outcome {
     )
 }
 
-fn edges() -> Outcome {
-    let cd = CdDef::default();
+fn edges(a: &StressArgs) -> Outcome {
+    let cd = a.cd();
     let mut notes = Vec::new();
     let mut ok = true;
     let mut check = |cond: bool, what: String| {

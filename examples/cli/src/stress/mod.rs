@@ -75,6 +75,39 @@ pub struct StressArgs {
     /// Worker threads (default: every core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// CD solver of every case: stall guard in sweeps (0 = off; default: the kernel's,
+    /// `SolverDef::stall_sweeps`).
+    #[arg(long = "cd-stall", value_name = "SWEEPS")]
+    pub stall_sweeps: Option<u32>,
+    /// CD solver of every case: growth of the interval between Krylov corrections (default:
+    /// the kernel's, `SolverDef::krylov_growth`).
+    #[arg(long = "cd-krylov-growth", value_name = "FACTOR")]
+    pub krylov_growth: Option<u32>,
+    /// CD solver of every case: gap-closing sweeps of the position projection (default: the
+    /// kernel's, `SolverDef::projection_sweeps`).
+    #[arg(long = "cd-projection-sweeps", value_name = "N")]
+    pub projection_sweeps: Option<u32>,
+}
+
+impl StressArgs {
+    /// The kernel's default `CdDef` with this command's solver flags applied.
+    pub fn cd(&self) -> granbed::cd::CdDef {
+        self.tune(granbed::cd::CdDef::default())
+    }
+
+    /// `d` with this command's solver flags applied (the flags left out keep `d`'s values).
+    pub fn tune(&self, mut d: granbed::cd::CdDef) -> granbed::cd::CdDef {
+        if let Some(v) = self.stall_sweeps {
+            d.solver.stall_sweeps = v;
+        }
+        if let Some(v) = self.krylov_growth {
+            d.solver.krylov_growth = v;
+        }
+        if let Some(v) = self.projection_sweeps {
+            d.solver.projection_sweeps = v;
+        }
+        d
+    }
 }
 
 /// Runs `granbed stress`.
@@ -138,4 +171,36 @@ pub fn stress(a: &StressArgs) -> Result<(), CliError> {
         a.out.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_solver_flags_reach_every_case_definition() {
+        let a = StressArgs::try_parse_from([
+            "stress",
+            "--cd-stall",
+            "50",
+            "--cd-krylov-growth",
+            "3",
+            "--cd-projection-sweeps",
+            "200",
+        ])
+        .expect("flags parse");
+        let d = a.cd();
+        assert_eq!(d.solver.stall_sweeps, 50);
+        assert_eq!(d.solver.krylov_growth, 3);
+        assert_eq!(d.solver.projection_sweeps, 200);
+        // A case's own definition keeps its other fields (the micrometre scene's dt).
+        let tiny = granbed::scenes::micrometre();
+        let t = a.tune(tiny);
+        assert_eq!(t.dt, tiny.dt);
+        assert_eq!(t.solver.krylov_growth, 3);
+        // Without the flags every case runs the kernel's defaults.
+        let bare = StressArgs::try_parse_from(["stress"]).expect("defaults parse");
+        assert_eq!(bare.cd(), granbed::cd::CdDef::default());
+        assert_eq!(bare.tune(tiny), tiny);
+    }
 }
