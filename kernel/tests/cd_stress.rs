@@ -430,12 +430,15 @@ fn micrometre_disks_with_scaled_time_step_match_the_centimetre_bed() {
     }
 }
 
-/// A 500-disk CA packing at θc = 90° (stable under CD) stepped by CD from a cold start.
-fn deep_cold(cd: &CdDef) {
-    let mut h = HeapCd::new(&scenes::deep(), cd, 500, 500);
+/// An `n`-disk CA packing at θc = 90° (stable under CD) stepped by CD from a cold start.
+fn deep_cold(cd: &CdDef, n: usize) {
+    let mut h = HeapCd::new(&scenes::deep(), cd, n, n);
     let mut rec = Record::default();
     let first = step(&mut h, &mut rec).unwrap();
     assert_eq!(first.converged, 1, "{first:?}");
+    // The static cold start (docs/cd.md §5) is the packing's load: 1600 sweeps from zero
+    // (and growing as the depth squared) before session 12.
+    assert!(first.sweeps <= 2, "{first:?}");
     for _ in 0..4 {
         step(&mut h, &mut rec).unwrap();
     }
@@ -446,9 +449,21 @@ fn deep_cold(cd: &CdDef) {
 
 #[test]
 fn deep_ca_packing_is_held_by_cd_from_a_cold_start() {
-    // With krylov_growth = 2 (tried as a default, reverted) this cold step stopped at 100000
-    // sweeps with e_max 3e-4 (docs/stability.md).
-    deep_cold(&CdDef::default());
+    deep_cold(&CdDef::default(), 500);
+    // With krylov_growth = 2 this cold step stopped at 100000 sweeps with e_max 3e-4 before
+    // the static cold start (docs/stability.md, finding 12).
+    let mut cd = CdDef::default();
+    cd.solver.krylov_growth = 2;
+    cd.solver.stall_sweeps = 100;
+    deep_cold(&cd, 500);
+}
+
+#[test]
+#[cfg_attr(miri, ignore = "a 2000-disk CA deposition")]
+fn deeper_ca_packing_is_held_too() {
+    // 2000 disks failed before the static cold start: the cold step stopped at its cap and
+    // the bed moved 0.11 d (docs/stability.md, "Deep bed").
+    deep_cold(&CdDef::default(), 2000);
 }
 
 #[test]

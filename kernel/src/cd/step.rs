@@ -196,6 +196,9 @@ impl<'a> CdMut<'a> {
         self.predict();
         let free2 = self.free_scale(na);
         let cold = self.warm_start(na) == 0;
+        if cold {
+            self.static_start(na);
+        }
         let (sweeps, outcome, res, res_max, kry) = self.solve(na, free2, cold);
         let mut stats = self.finish(n, na, sweeps, outcome, res, res_max);
         stats.krylov_iterations = kry;
@@ -545,6 +548,98 @@ impl<'a> CdMut<'a> {
             }
         }
         warm
+    }
+
+    /// Cold start from a static load estimate (docs/cd.md §5, "Cold start"): the first step
+    /// of a packing built elsewhere (a CA bed to relax or to load) has no impulses to start
+    /// from, and Gauss–Seidel carries a load about one contact per sweep, so its sweeps grew
+    /// as the square of the depth (25 500 for a 1000-disk bed, docs/stability.md). Instead,
+    /// the weight is passed down once, top first: the disks are visited from the last one
+    /// (a CA disk lands on disks deposited before it) and each disk's remaining free motion
+    /// (its free velocity plus the impulses of the disks it carries, already applied) is
+    /// taken up by its touching supports below it: one support with the whole block (normal,
+    /// tangential and rolling impulse that stop it: a welded contact), two (the two most
+    /// upright) by their normal impulses, the torque by their rolling impulses. Each impulse
+    /// is then clamped to its contact law (P_n >= 0, |P_t| <= mu_s P_n, |M| <= mu_r rho P_n,
+    /// paper eq. 3), so the estimate is admissible and the solver starts from it as from a warm
+    /// start. A disk whose estimate is not admissible (a support below would have to pull)
+    /// is left to the solver. Contacts with a gap (|g| beyond the touch zone) get nothing, so
+    /// a disk released above a bed (the first step of a CD deposition) starts at zero as
+    /// before.
+    fn static_start(&mut self, n: usize) {
+        let mut end = n;
+        while end > 0 {
+            let a = self.slots[end - 1].a;
+            let mut start = end - 1;
+            while start > 0 && self.slots[start - 1].a == a {
+                start -= 1;
+            }
+            self.support(start, end);
+            end = start;
+        }
+    }
+
+    /// [`Self::static_start`] for the contacts `start..end` of one candidate disk.
+    fn support(&mut self, start: usize, end: usize) {
+        // The two most upright touching supports below the disk (normal from b to a up).
+        let (mut s1, mut s2) = (usize::MAX, usize::MAX);
+        for k in start..end {
+            let s = &self.slots[k];
+            if s.qgap != 0.0 || s.ny <= 0.0 || s.im_a == 0.0 || s.frozen != 0 {
+                continue;
+            }
+            if s1 == usize::MAX || s.ny > self.slots[s1].ny {
+                s2 = s1;
+                s1 = k;
+            } else if s2 == usize::MAX || s.ny > self.slots[s2].ny {
+                s2 = k;
+            }
+        }
+        if s1 == usize::MAX {
+            return;
+        }
+        let a = self.slots[s1].a as usize;
+        let (im, ii, ra) = (self.slots[s1].im_a, self.slots[s1].ii_a, self.slots[s1].ra);
+        let b = &self.bodies[a];
+        // Impulse that stops the disk: F = -v / im_a, torque -w / ii_a (design note §6.1).
+        let (fx, fy, tq) = (-b.vx / im, -b.vy / im, -b.w / ii);
+        if s2 != usize::MAX {
+            let (n1, n2) = (&self.slots[s1], &self.slots[s2]);
+            let det = n1.nx * n2.ny - n1.ny * n2.nx;
+            if det.abs() > 1e-3 {
+                // P1 n1 + P2 n2 = F (Cramer); the torque split evenly between the two.
+                let p1 = (fx * n2.ny - fy * n2.nx) / det;
+                let p2 = (n1.nx * fy - n1.ny * fx) / det;
+                if p1 >= 0.0 && p2 >= 0.0 {
+                    self.put(s1, [p1, 0.0, 0.5 * tq]);
+                    self.put(s2, [p2, 0.0, 0.5 * tq]);
+                    return;
+                }
+            }
+        }
+        // One support: the whole block. In its frame (n, t = (-n_y, n_x)): P_n = F.n,
+        // P_t = F.t, and M - r_a P_t = torque.
+        let s = &self.slots[s1];
+        let pn = fx * s.nx + fy * s.ny;
+        let pt = -fx * s.ny + fy * s.nx;
+        if pn > 0.0 {
+            self.put(s1, [pn, pt, tq + ra * pt]);
+        }
+    }
+
+    /// Clamps `p` to the law of slot `k`, stores it as the slot's impulse and applies it.
+    fn put(&mut self, k: usize, mut p: [f64; 3]) {
+        let s = &mut self.slots[k];
+        p[0] = p[0].max(0.0);
+        if s.law.mu_s != f64::INFINITY {
+            p[1] = clamp_sym(p[1], s.law.mu_s * p[0]);
+        }
+        if s.law.k_roll != f64::INFINITY {
+            p[2] = clamp_sym(p[2], s.law.k_roll * p[0]);
+        }
+        s.p = p;
+        let s = *s;
+        Self::apply(self.bodies, &s, p);
     }
 
     /// One Gauss–Seidel sweep over the contacts in the order given by `order`.

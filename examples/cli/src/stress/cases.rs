@@ -642,12 +642,26 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "dt_x0.1",
             what: "dt x 0.1 (0.3 ms), settle rule in physical time",
-            run: |a| deposition(&bed(a.width, 30.0), &dt_scaled(0.1), a.disks, rho_note),
+            run: |a| {
+                deposition(
+                    &bed(a.width, 30.0),
+                    &a.tune(dt_scaled(0.1)),
+                    a.disks,
+                    rho_note,
+                )
+            },
         },
         Case {
             name: "dt_x3",
             what: "dt x 3 (9 ms), near the largest dt the alert rule accepts",
-            run: |a| deposition(&bed(a.width, 30.0), &dt_scaled(3.0), a.disks, rho_note),
+            run: |a| {
+                deposition(
+                    &bed(a.width, 30.0),
+                    &a.tune(dt_scaled(3.0)),
+                    a.disks,
+                    rho_note,
+                )
+            },
         },
         Case {
             name: "dt_x10",
