@@ -51,6 +51,16 @@ pub const OVERLAP_SWEEPS_PER_CLOSING: u64 = 10;
 /// check, converged at c <= 1), at most by 1e-4.
 const KRYLOV_MARGIN: f64 = 16.0;
 
+/// Static cold start: two supports share a disk's load by their normal impulses only when
+/// their normals are at least 30° apart (|n1 × n2| >= sin 30°); closer normals would need
+/// impulses up to |F| / |n1 × n2| each, an estimate worse than none (docs/cd.md §5).
+const STATIC_DET_MIN: f64 = 0.5;
+
+/// Static cold start: a disk counts as held by the estimate when its speed and |ω| r are at
+/// most this many g Δt (round-off of loads of up to ~10⁹ disk weights; the solver tolerance is
+/// 1e-6 g Δt per contact by default).
+const STATIC_REST: f64 = 1e-7;
+
 /// Velocity barrier (paper Sec. II.C): the translational velocity scaled down to speed `vmax`
 /// if it is faster, direction kept.
 #[inline]
@@ -566,7 +576,22 @@ impl<'a> CdMut<'a> {
     /// is left to the solver. Contacts with a gap (|g| beyond the touch zone) get nothing, so
     /// a disk released above a bed (the first step of a CD deposition) starts at zero as
     /// before.
+    ///
+    /// The estimate is kept only if it holds the whole bed: every disk it touched ends at rest
+    /// (|v| and |ω| r within `STATIC_REST` g Δt). Otherwise (a support that would have to pull,
+    /// a rolling or sliding bound that cuts a disk's block, a loaded disk with no touching
+    /// support, a disk loaded after it was visited) it is taken back and the step starts from
+    /// zero as before: on a CD-deposited 1000-disk bed a partial estimate left a disk moving
+    /// at 84 g Δt and the cold solve took 9500 sweeps instead of 430 (docs/accuracy.md §1).
     fn static_start(&mut self, n: usize) {
+        // The free velocities, to take the estimate back exactly (the scratch is free here:
+        // the Krylov correction, the projection and sleeping each set it before they read it).
+        let len = self.bed.st.len();
+        for b in self.bodies[..len].iter_mut() {
+            b.work[0] = b.vx;
+            b.work[1] = b.vy;
+            b.work[2] = b.w;
+        }
         let mut end = n;
         while end > 0 {
             let a = self.slots[end - 1].a;
@@ -576,6 +601,25 @@ impl<'a> CdMut<'a> {
             }
             self.support(start, end);
             end = start;
+        }
+        let eps = STATIC_REST * self.st.u.g * self.st.u.h;
+        let at_rest = |b: &super::state::Body, r: f64| {
+            b.vx.abs() <= eps && b.vy.abs() <= eps && (b.w * r).abs() <= eps
+        };
+        let held = self.slots[..n].iter().all(|s| {
+            s.p == [0.0; 3]
+                || (at_rest(&self.bodies[s.a as usize], s.ra)
+                    && (s.b_mobile == 0 || at_rest(&self.bodies[s.b as usize], s.rb)))
+        });
+        if !held {
+            for s in self.slots[..n].iter_mut() {
+                s.p = [0.0; 3];
+            }
+            for b in self.bodies[..len].iter_mut() {
+                b.vx = b.work[0];
+                b.vy = b.work[1];
+                b.w = b.work[2];
+            }
         }
     }
 
@@ -606,8 +650,9 @@ impl<'a> CdMut<'a> {
         if s2 != usize::MAX {
             let (n1, n2) = (&self.slots[s1], &self.slots[s2]);
             let det = n1.nx * n2.ny - n1.ny * n2.nx;
-            if det.abs() > 1e-3 {
-                // P1 n1 + P2 n2 = F (Cramer); the torque split evenly between the two.
+            if det.abs() >= STATIC_DET_MIN {
+                // P1 n1 + P2 n2 = F (Cramer); the torque split evenly between the two. The
+                // normals are at least 30° apart, so P1 + P2 <= 2 |F| / sin 30° at most.
                 let p1 = (fx * n2.ny - fy * n2.nx) / det;
                 let p2 = (n1.nx * fy - n1.ny * fx) / det;
                 if p1 >= 0.0 && p2 >= 0.0 {

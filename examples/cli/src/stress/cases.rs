@@ -445,6 +445,17 @@ fn vertical(a: &StressArgs, theta: f64) -> Outcome {
     })
 }
 
+/// A deposition with Δt (and the settle rule) scaled by `k` ([`scenes::dt_scaled`]), with the
+/// command's solver flags.
+fn dt_case(a: &StressArgs, k: f64) -> Outcome {
+    deposition(
+        &bed(a.width, 30.0),
+        &a.tune(dt_scaled(k)),
+        a.disks,
+        rho_note,
+    )
+}
+
 /// Definition `k` of [`scenes::beyond_alert_rule`] on the deposition bed: must be refused.
 fn beyond_alert_rule(a: &StressArgs, k: usize) -> Outcome {
     let (_, cd) = scenes::beyond_alert_rule()[k];
@@ -642,26 +653,12 @@ pub fn all() -> Vec<Case> {
         Case {
             name: "dt_x0.1",
             what: "dt x 0.1 (0.3 ms), settle rule in physical time",
-            run: |a| {
-                deposition(
-                    &bed(a.width, 30.0),
-                    &a.tune(dt_scaled(0.1)),
-                    a.disks,
-                    rho_note,
-                )
-            },
+            run: |a| dt_case(a, 0.1),
         },
         Case {
             name: "dt_x3",
             what: "dt x 3 (9 ms), near the largest dt the alert rule accepts",
-            run: |a| {
-                deposition(
-                    &bed(a.width, 30.0),
-                    &a.tune(dt_scaled(3.0)),
-                    a.disks,
-                    rho_note,
-                )
-            },
+            run: |a| dt_case(a, 3.0),
         },
         Case {
             name: "dt_x10",
