@@ -93,3 +93,24 @@ fn the_cold_column_is_solved_by_its_static_load_even_without_krylov() {
         );
     }
 }
+
+#[test]
+fn the_estimate_is_all_or_nothing() {
+    // The same cold column next to a disk leaning 45° on a fixed disk at θc 30°: no rolling
+    // impulse within μ_r r P_n can hold it, so the estimate does not hold every disk and the
+    // whole step starts from zero (docs/cd.md §5): without the Krylov correction the column is
+    // back to the diffusive cold start, where alone it took one sweep.
+    let mut cd = CdDef::default();
+    cd.solver.krylov = 0;
+    cd.solver.tolerance = 1e-4;
+    cd.solver.max_factor = 10.0;
+    let mut h = column(&cd);
+    {
+        let mut c = h.cd();
+        let a = core::f64::consts::FRAC_1_SQRT_2;
+        c.add_disk(1.0, 0.5, 0.5, true).unwrap();
+        c.add_disk(1.0 + a, 0.5 + a, 0.5, false).unwrap();
+    }
+    let s = h.cd().step().unwrap();
+    assert!(s.sweeps > 1000, "{s:?}");
+}
