@@ -21,6 +21,15 @@ fn column(cd: &CdDef) -> HeapCd {
     h
 }
 
+/// Plain non-linear Gauss–Seidel: no Krylov correction, tolerance 1e-4, max_factor 10.
+fn no_krylov() -> CdDef {
+    let mut cd = CdDef::default();
+    cd.solver.krylov = 0;
+    cd.solver.tolerance = 1e-4;
+    cd.solver.max_factor = 10.0;
+    cd
+}
+
 #[test]
 fn settled_column_converges_in_a_few_sweeps_from_the_previous_impulses() {
     let cd = CdDef::default();
@@ -72,10 +81,7 @@ fn settled_column_converges_in_a_few_sweeps_from_the_previous_impulses() {
 fn the_cold_column_is_solved_by_its_static_load_even_without_krylov() {
     // Without the Krylov correction the cold column was the diffusive worst case of §8.1
     // (more than 1000 sweeps before the static start); the estimate leaves nothing to diffuse.
-    let mut cd = CdDef::default();
-    cd.solver.krylov = 0;
-    cd.solver.tolerance = 1e-4;
-    cd.solver.max_factor = 10.0;
+    let cd = no_krylov();
     let mut h = column(&cd);
     let s = h.cd().step().unwrap();
     assert!(s.converged == 1 && s.sweeps == 1, "{s:?}");
@@ -100,10 +106,7 @@ fn the_estimate_is_all_or_nothing() {
     // impulse within μ_r r P_n can hold it, so the estimate does not hold every disk and the
     // whole step starts from zero (docs/cd.md §5): without the Krylov correction the column is
     // back to the diffusive cold start, where alone it took one sweep.
-    let mut cd = CdDef::default();
-    cd.solver.krylov = 0;
-    cd.solver.tolerance = 1e-4;
-    cd.solver.max_factor = 10.0;
+    let cd = no_krylov();
     let mut h = column(&cd);
     {
         let mut c = h.cd();
