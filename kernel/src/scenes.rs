@@ -47,6 +47,55 @@ pub fn deep() -> BedDef {
     bed(32.0, 90.0)
 }
 
+/// Radius of the light disks of [`heavy_on_layers`]: the heavy disk's radius is √1000 times
+/// this, so it is 1000 times heavier.
+pub const HEAVY_LIGHT_R: f64 = 0.05;
+
+/// The floor bed of [`heavy_on_layers`]: width `width`, critical angle 40°, radii
+/// [`HEAVY_LIGHT_R`] to √1000 [`HEAVY_LIGHT_R`].
+pub fn heavy_bed(width: f64) -> BedDef {
+    BedDef {
+        radius: HEAVY_LIGHT_R,
+        radius_max: HEAVY_LIGHT_R * libm::sqrt(1000.0),
+        ..floor(width, 40.0)
+    }
+}
+
+/// Three hexagonal layers of light disks ([`HEAVY_LIGHT_R`]) on the floor of
+/// [`heavy_bed`]`(width)`, then one disk 1000 times heavier placed 1e-3 above them at
+/// x = width / 2, last. `width` is a multiple of 2 [`HEAVY_LIGHT_R`], at least 6.4 (two heavy diameters).
+pub fn heavy_on_layers(width: f64) -> impl Iterator<Item = Placed> {
+    let r = HEAVY_LIGHT_R;
+    let dy = 2.0 * r * libm::sqrt(0.75);
+    let per_row = libm::round(width / (2.0 * r)) as usize;
+    let rows = (0..3usize).flat_map(move |row| {
+        let (off, n) = if row % 2 == 1 {
+            (r, per_row - 1)
+        } else {
+            (0.0, per_row)
+        };
+        (0..n).map(move |k| (r + off + 2.0 * r * k as f64, r + row as f64 * dy, r, false))
+    });
+    let rb = heavy_bed(width).radius_max;
+    rows.chain(core::iter::once((
+        width / 2.0,
+        layers_top() + rb + 1e-3,
+        rb,
+        false,
+    )))
+}
+
+/// Top of the three light layers of [`heavy_on_layers`].
+fn layers_top() -> f64 {
+    let r = HEAVY_LIGHT_R;
+    r + 2.0 * (2.0 * r * libm::sqrt(0.75)) + r
+}
+
+/// Initial height of the top of the heavy disk of [`heavy_on_layers`].
+pub fn heavy_top() -> f64 {
+    layers_top() + 2.0 * HEAVY_LIGHT_R * libm::sqrt(1000.0) + 1e-3
+}
+
 /// 20 unit disks stacked exactly vertically at x = 2 on the floor of [`floor`]`(4, θc)`.
 pub fn vertical_stack() -> [Placed; 20] {
     core::array::from_fn(|k| (2.0, 0.5 + k as f64, 0.5, false))

@@ -17,8 +17,9 @@
 //!   to ~1e-6 m̄ g d per step in converged steps and more in unconverged ones: measured and
 //!   printed, not asserted (an open finding, docs/stability.md).
 //!
-//! Cases whose checks fail today (mass ratio 1000 and size ratio 1:30: final overlaps of
-//! ~4e-4 d) are run by `granbed stress` and listed in docs/stability.md, not asserted here.
+//! The cases that failed in session 3 (size ratio 1:30 and mass ratio 1000: final overlaps of
+//! ~4e-4 d) pass every check here since the overlap-only (session 4) and shock-propagation
+//! (session 13) sweeps of the position projection.
 //! θc = 0 and μ_r → 0, which failed before the projection and the frictionless closing step
 //! (95 % of the steps unconverged, overlaps up to 0.16 d), now pass every check here.
 //! The C ABI edges of the CA bed are in tests/c_abi/edge.c; the CD edges go through the Rust
@@ -225,7 +226,14 @@ fn deposition_passes(def: &BedDef, cd: &CdDef, n: usize) -> (HeapCd, Record) {
 
 /// A hand-built scene (`granbed::scenes`) stepped `steps` times with every check.
 fn scene(def: &BedDef, disks: &[Placed], steps: u32) -> (HeapCd, Record) {
-    let mut h = HeapCd::new(def, &CdDef::default(), disks.len(), 0);
+    // Small disks have many neighbours within the alert distance (in d): room for 30 each.
+    let mut h = HeapCd::with_contacts(
+        def,
+        &CdDef::default(),
+        disks.len(),
+        0,
+        30 * disks.len() + 64,
+    );
     {
         let mut c = h.cd();
         for &(x, y, r, fx) in disks {
@@ -383,6 +391,26 @@ fn polydisperse_one_to_thirty_passes_every_check() {
         &CdDef::default(),
         100,
     );
+}
+
+/// A disk 1000 times heavier than the light disks it rests on, the `granbed stress` case
+/// `heavy1000` on a bed of width 6.4 instead of 8 (the narrowest the heavy disk allows). The mass-weighted overlap sweeps of the projection contract
+/// by about 1 − 1/1000 per pair of sweeps here and left a final overlap of ~3e-4 d
+/// (docs/stability.md); the shock-propagation sweeps (`SHOCK_SWEEPS_PER_CLOSING`) remove it.
+#[test]
+fn disk_a_thousand_times_heavier_than_its_supports_passes_every_check() {
+    let w = 6.4;
+    let v: Vec<Placed> = scenes::heavy_on_layers(w).collect();
+    let (h, rec) = scene(&scenes::heavy_bed(w), &v, 150);
+    let ov = overlap_max(&h);
+    assert!(
+        ov <= PEN_FINAL,
+        "final overlap {ov} > {PEN_FINAL} d: {rec:?}"
+    );
+    let big = h.disks[v.len() - 1];
+    let sunk = scenes::heavy_top() - (big.y + big.r);
+    assert!((0.0..0.05).contains(&sunk), "the heavy disk sank {sunk}");
+    eprintln!("heavy disk: {rec:?}, final overlap {ov:.1e}, sank {sunk:.1e}");
 }
 
 #[test]

@@ -134,8 +134,10 @@ pub struct SolverDef {
     /// Most Gauss–Seidel sweeps of the position projection (`CdDef::projection`) per step
     /// that close gaps (default 20, >= 1), followed by at most
     /// [`OVERLAP_SWEEPS_PER_CLOSING`](crate::cd::OVERLAP_SWEEPS_PER_CLOSING) (10) times
-    /// as many that only remove overlaps; the projection stops after the first sweep that
-    /// moves nothing.
+    /// as many that only remove overlaps and, if those have not settled, at most
+    /// [`SHOCK_SWEEPS_PER_CLOSING`](crate::cd::SHOCK_SWEEPS_PER_CLOSING) (10) times as many
+    /// that move the upper disk of each overlapping stacked pair alone; the projection stops
+    /// after the first sweep that moves nothing.
     pub projection_sweeps: u32,
     /// Sleeping (Box2D-style, per disk; `docs/cd.md` §11): a mobile disk whose speed |v| and
     /// |ω| r stayed below `sleep_speed · v_max`, and whose velocity change per step below

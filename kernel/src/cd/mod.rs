@@ -44,4 +44,4 @@ pub use state::{
     Body, CdBed, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, FLOOR, Slot, StepStats,
     WALL_LEFT, WALL_RIGHT,
 };
-pub use step::OVERLAP_SWEEPS_PER_CLOSING;
+pub use step::{OVERLAP_SWEEPS_PER_CLOSING, SHOCK_SWEEPS_PER_CLOSING};

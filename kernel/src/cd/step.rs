@@ -46,6 +46,25 @@ use glam::DVec2;
 /// larger budget. The projection stops after the first sweep that moves nothing.
 pub const OVERLAP_SWEEPS_PER_CLOSING: u64 = 10;
 
+/// Shock-propagation sweeps of the position projection allowed per closing sweep, run only
+/// when the mass-weighted overlap sweeps have not settled. Each removes the overlap of every
+/// stacked pair (normal more than 30° from the horizontal) by moving its upper disk alone (its
+/// support acts as fixed: the shock propagation
+/// of Guendelman, Bridson and Fedkiw, *Nonconvex rigid bodies with stacking*, SIGGRAPH 2003,
+/// used here on positions only), so a stack settles in as many sweeps as it has levels
+/// whatever its mass ratios. Mass-weighted sweeps contract by about 1 − m_light/m_heavy per
+/// pair of sweeps: a disk 1000 times heavier than its supports kept an overlap of 3e-4 d after
+/// 200 of them (`docs/stability.md`, `heavy1000`). Steps whose weighted sweeps settle are
+/// unchanged bit for bit.
+pub const SHOCK_SWEEPS_PER_CLOSING: u64 = 10;
+
+/// In the shock-propagation sweeps, a pair is stacked (the upper disk takes the whole overlap)
+/// when its normal is more than 30° from the horizontal, |n_y| > 1/2; pairs side by side share
+/// the overlap by mass as before. Without this a tight periodic row of equal disks (a full
+/// row of a hexagonal packing, whose contacts are horizontal) passed its overlap round the
+/// row sweep after sweep.
+const SHOCK_LEVEL_NY: f64 = 0.5;
+
 /// How far below the convergence criterion a Krylov correction aims: it stops when its
 /// preconditioned residual has fallen by `KRYLOV_MARGIN · c` (c = the criterion of the last
 /// check, converged at c <= 1), at most by 1e-4.
@@ -1176,8 +1195,11 @@ impl<'a> CdMut<'a> {
     /// the two disks apart in inverse proportion to their masses (a fixed disk does not move),
     /// along their centre line; contacts
     /// within the touch dead zone are left alone. Stops after a sweep that moved nothing; after
-    /// `SolverDef::projection_sweeps` sweeps it goes on with as many sweeps that only remove
-    /// overlaps (non-penetration first).
+    /// `SolverDef::projection_sweeps` sweeps it goes on with up to
+    /// `OVERLAP_SWEEPS_PER_CLOSING` times as many sweeps that only remove overlaps
+    /// (non-penetration first), and, if those have not settled, with up to
+    /// `SHOCK_SWEEPS_PER_CLOSING` times as many that remove each overlap of a stacked pair by
+    /// moving its upper disk alone (shock propagation).
     /// Velocities are untouched: a projection of positions only, like Siconos'
     /// `MoreauJeanCombinedProjectionOSI` / `MoreauJeanDirectProjectionOSI`, which handle position
     /// drift apart from the velocity problem (design note §1).
@@ -1207,8 +1229,13 @@ impl<'a> CdMut<'a> {
         // OVERLAP_SWEEPS_PER_CLOSING times as many sweeps that only remove overlaps, so that
         // non-penetration has the last word. (In u64: the bound overflowed u32 for a cap near
         // u32::MAX, fuzz finding F17.)
-        for sweep in 0..cap.saturating_mul(1 + OVERLAP_SWEEPS_PER_CLOSING) {
+        // A third phase runs only if those did not settle either: as many sweeps again that
+        // remove each overlap by moving the upper disk alone (shock propagation), which a mass
+        // ratio cannot slow down (see `SHOCK_SWEEPS_PER_CLOSING`).
+        let weighted = cap.saturating_mul(1 + OVERLAP_SWEEPS_PER_CLOSING);
+        for sweep in 0..weighted.saturating_add(cap.saturating_mul(SHOCK_SWEEPS_PER_CLOSING)) {
             let close = sweep < cap;
+            let shock = sweep >= weighted;
             let mut moved = false;
             for s in &self.slots[..n] {
                 let da = self.bed.disks[s.a as usize];
@@ -1240,6 +1267,14 @@ impl<'a> CdMut<'a> {
                 // crept 3e-6 d per step). An overlap is removed mass-weighted.
                 let (wa, wb) = if gap > 0.0 {
                     if s.b_mobile != 0 && ny < 0.0 {
+                        (0.0, 1.0)
+                    } else {
+                        (1.0, 0.0)
+                    }
+                } else if s.b_mobile != 0 && shock && ny.abs() > SHOCK_LEVEL_NY {
+                    // Shock propagation: the upper disk of the pair (a sleeping candidate
+                    // never) takes the whole overlap.
+                    if ny < 0.0 || s.im_a == 0.0 {
                         (0.0, 1.0)
                     } else {
                         (1.0, 0.0)

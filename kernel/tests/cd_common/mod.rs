@@ -23,7 +23,19 @@ impl HeapCd {
     /// model first, and a contact capacity of `3 * capacity + 64`.
     pub fn new(def: &BedDef, cd: &CdDef, extra: usize, ca: usize) -> HeapCd {
         let cap = def.base_count() + extra;
-        let layout = CdLayout::for_def(def, cd, cap, 3 * cap + 64).expect("layout");
+        Self::with_contacts(def, cd, extra, ca, 3 * cap + 64)
+    }
+
+    /// [`HeapCd::new`] with a contact capacity of `contacts`.
+    pub fn with_contacts(
+        def: &BedDef,
+        cd: &CdDef,
+        extra: usize,
+        ca: usize,
+        contacts: usize,
+    ) -> HeapCd {
+        let cap = def.base_count() + extra;
+        let layout = CdLayout::for_def(def, cd, cap, contacts).expect("layout");
         let mut st = BedState::new(def, &layout.bed).expect("state");
         let mut disks = vec![Disk::ZERO; cap];
         let mut next = vec![0u32; cap];

@@ -560,27 +560,10 @@ pub fn all() -> Vec<Case> {
             name: "heavy1000",
             what: "a disk 1000x heavier (r 1.58) on three layers of r 0.05 disks, theta_c 40",
             run: |a| {
-                let r = 0.05;
-                let rb = r * 1000f64.sqrt();
-                let def = BedDef {
-                    radius: r,
-                    radius_max: rb,
-                    ..floor(8.0, 40.0)
-                };
-                let mut v = Vec::new();
-                let dy = 2.0 * r * 0.75f64.sqrt();
-                for row in 0..3 {
-                    let off = if row % 2 == 1 { r } else { 0.0 };
-                    let n = if row % 2 == 1 { 79 } else { 80 };
-                    for k in 0..n {
-                        v.push((r + off + 2.0 * r * k as f64, r + row as f64 * dy, r, false));
-                    }
-                }
-                let top = r + 2.0 * dy + r;
-                v.push((4.0, top + rb + 1e-3, rb, false));
+                let v: Vec<_> = scenes::heavy_on_layers(8.0).collect();
                 let n = v.len();
-                let ymax = top + 2.0 * rb + 1e-3;
-                scene(&def, &a.cd(), &v, 300, move |c| {
+                let ymax = scenes::heavy_top();
+                scene(&scenes::heavy_bed(8.0), &a.cd(), &v, 300, move |c| {
                     let big = c.bed().disks()[n - 1];
                     let sunk = ymax - (big.y + big.r);
                     (
