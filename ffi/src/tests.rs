@@ -769,7 +769,7 @@ fn bad_snapshots_are_refused_and_the_target_is_untouched() {
     let snap = save_bed(b);
     let (mut live, lb) = bed(N / 4);
     let (h, before) = (hash(lb), live.bytes());
-    let mut sentinel = 0x77usize as *mut GbBed;
+    let mut sentinel = core::ptr::without_provenance_mut::<GbBed>(0x77);
     let cases: Vec<(Vec<u8>, usize, GbStatus)> = vec![
         (snap[..snap.len() - 1].to_vec(), 0, GbStatus::BadSnapshot),
         (snap[..0].to_vec(), 0, GbStatus::BadSnapshot),
@@ -817,7 +817,7 @@ fn bad_snapshots_are_refused_and_the_target_is_untouched() {
             assert_eq!(s, *want);
         }
         assert_eq!(n, 77);
-        assert_eq!(sentinel, 0x77usize as *mut GbBed);
+        assert_eq!(sentinel, core::ptr::without_provenance_mut::<GbBed>(0x77));
         assert_eq!(
             (hash(lb), live.bytes()),
             (h, before.clone()),

@@ -405,6 +405,18 @@ pub fn is_disk(j: u32) -> bool {
     j < WALL_LEFT
 }
 
+/// The solver flags shared by `sweep`, `bed` and `stress`, with test values, as command-line
+/// words: stall 50, Krylov growth 3, projection sweeps 200.
+#[cfg(test)]
+pub(crate) const TEST_SOLVER_FLAGS: [&str; 6] = [
+    "--cd-stall",
+    "50",
+    "--cd-krylov-growth",
+    "3",
+    "--cd-projection-sweeps",
+    "200",
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -419,18 +431,10 @@ mod tests {
 
     #[test]
     fn the_solver_flags_reach_the_definition_and_come_back() {
-        let f = Flags::try_parse_from([
-            "x",
-            "--cd-stall",
-            "50",
-            "--cd-krylov-growth",
-            "3",
-            "--cd-projection-sweeps",
-            "200",
-            "--cd-cold-max-sweeps",
-            "3000",
-        ])
-        .expect("flags parse");
+        let mut words = vec!["x"];
+        words.extend(TEST_SOLVER_FLAGS);
+        words.extend(["--cd-cold-max-sweeps", "3000"]);
+        let f = Flags::try_parse_from(words).expect("flags parse");
         let d = f.cd.def();
         assert_eq!(d.solver.stall_sweeps, 50);
         assert_eq!(d.solver.krylov_growth, 3);

@@ -179,16 +179,8 @@ mod tests {
 
     #[test]
     fn the_solver_flags_reach_every_case_definition() {
-        let a = StressArgs::try_parse_from([
-            "stress",
-            "--cd-stall",
-            "50",
-            "--cd-krylov-growth",
-            "3",
-            "--cd-projection-sweeps",
-            "200",
-        ])
-        .expect("flags parse");
+        let words = ["stress"].into_iter().chain(crate::cd::TEST_SOLVER_FLAGS);
+        let a = StressArgs::try_parse_from(words).expect("flags parse");
         let d = a.cd();
         assert_eq!(d.solver.stall_sweeps, 50);
         assert_eq!(d.solver.krylov_growth, 3);
