@@ -134,7 +134,8 @@ pub struct SolverDef {
     /// Most Gauss–Seidel sweeps of the position projection (`CdDef::projection`) per step
     /// that close gaps (default 20, >= 1), followed by at most
     /// [`OVERLAP_SWEEPS_PER_CLOSING`](crate::cd::OVERLAP_SWEEPS_PER_CLOSING) (10) times
-    /// as many that only remove overlaps and, if those have not settled, at most
+    /// as many that only remove overlaps and, if those have not settled with a heavier disk
+    /// on a lighter one, at most
     /// [`SHOCK_SWEEPS_PER_CLOSING`](crate::cd::SHOCK_SWEEPS_PER_CLOSING) (10) times as many
     /// that move the upper disk of each overlapping stacked pair alone; the projection stops
     /// after the first sweep that moves nothing.

@@ -54,8 +54,11 @@ pub const OVERLAP_SWEEPS_PER_CLOSING: u64 = 10;
 /// used here on positions only), so a stack settles in as many sweeps as it has levels
 /// whatever its mass ratios. Mass-weighted sweeps contract by about 1 − m_light/m_heavy per
 /// pair of sweeps: a disk 1000 times heavier than its supports kept an overlap of 3e-4 d after
-/// 200 of them (`docs/stability.md`, `heavy1000`). Steps whose weighted sweeps settle are
-/// unchanged bit for bit.
+/// 200 of them (`docs/stability.md`, `heavy1000`). The phase runs only if the last weighted
+/// sweep still moved a stacked pair whose upper disk is the heavier, so steps whose weighted
+/// sweeps settle, and beds of equal disks, are unchanged bit for bit: run on every unsettled
+/// step, it made the relaxation of a monodisperse 1000-disk CA bed take 27 times as many
+/// steps (`docs/stability.md`, finding 16).
 pub const SHOCK_SWEEPS_PER_CLOSING: u64 = 10;
 
 /// In the shock-propagation sweeps, a pair is stacked (the upper disk takes the whole overlap)
@@ -1199,7 +1202,8 @@ impl<'a> CdMut<'a> {
     /// `OVERLAP_SWEEPS_PER_CLOSING` times as many sweeps that only remove overlaps
     /// (non-penetration first), and, if those have not settled, with up to
     /// `SHOCK_SWEEPS_PER_CLOSING` times as many that remove each overlap of a stacked pair by
-    /// moving its upper disk alone (shock propagation).
+    /// moving its upper disk alone (shock propagation), if a heavier disk on a lighter one is
+    /// what kept them from settling.
     /// Velocities are untouched: a projection of positions only, like Siconos'
     /// `MoreauJeanCombinedProjectionOSI` / `MoreauJeanDirectProjectionOSI`, which handle position
     /// drift apart from the velocity problem (design note §1).
@@ -1229,13 +1233,22 @@ impl<'a> CdMut<'a> {
         // OVERLAP_SWEEPS_PER_CLOSING times as many sweeps that only remove overlaps, so that
         // non-penetration has the last word. (In u64: the bound overflowed u32 for a cap near
         // u32::MAX, fuzz finding F17.)
-        // A third phase runs only if those did not settle either: as many sweeps again that
-        // remove each overlap by moving the upper disk alone (shock propagation), which a mass
-        // ratio cannot slow down (see `SHOCK_SWEEPS_PER_CLOSING`).
+        // A third phase runs only if those did not settle either, with a heavier disk on a
+        // lighter one among the pairs they still moved: as many sweeps again that remove each
+        // overlap by moving the upper disk alone (shock propagation), which a mass ratio cannot
+        // slow down (see `SHOCK_SWEEPS_PER_CLOSING`).
         let weighted = cap.saturating_mul(1 + OVERLAP_SWEEPS_PER_CLOSING);
+        let mut heavy_on_top = false;
         for sweep in 0..weighted.saturating_add(cap.saturating_mul(SHOCK_SWEEPS_PER_CLOSING)) {
             let close = sweep < cap;
             let shock = sweep >= weighted;
+            // The shock phase runs only for a bed whose last weighted sweep still moved a
+            // heavier disk off a lighter one: equal disks share an overlap evenly, and moving
+            // the upper one alone made relaxed monodisperse beds creep (finding 16).
+            if sweep == weighted && !heavy_on_top {
+                break;
+            }
+            heavy_on_top = false;
             let mut moved = false;
             for s in &self.slots[..n] {
                 let da = self.bed.disks[s.a as usize];
@@ -1280,6 +1293,9 @@ impl<'a> CdMut<'a> {
                         (1.0, 0.0)
                     }
                 } else if s.b_mobile != 0 {
+                    // A stacked pair under a heavier disk: what the shock phase is for.
+                    let im_up = if ny > 0.0 { s.im_a } else { s.im_b };
+                    heavy_on_top |= ny.abs() > SHOCK_LEVEL_NY && im_up < s.im_a.max(s.im_b);
                     (s.im_a / (s.im_a + s.im_b), s.im_b / (s.im_a + s.im_b))
                 } else {
                     (1.0, 0.0)
