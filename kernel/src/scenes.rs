@@ -56,7 +56,7 @@ pub const HEAVY_LIGHT_R: f64 = 0.05;
 pub fn heavy_bed(width: f64) -> BedDef {
     BedDef {
         radius: HEAVY_LIGHT_R,
-        radius_max: HEAVY_LIGHT_R * libm::sqrt(1000.0),
+        radius_max: heavy_r(),
         ..floor(width, 40.0)
     }
 }
@@ -76,13 +76,18 @@ pub fn heavy_on_layers(width: f64) -> impl Iterator<Item = Placed> {
         };
         (0..n).map(move |k| (r + off + 2.0 * r * k as f64, r + row as f64 * dy, r, false))
     });
-    let rb = heavy_bed(width).radius_max;
+    let rb = heavy_r();
     rows.chain(core::iter::once((
         width / 2.0,
         layers_top() + rb + 1e-3,
         rb,
         false,
     )))
+}
+
+/// Radius of the heavy disk of [`heavy_on_layers`].
+fn heavy_r() -> f64 {
+    HEAVY_LIGHT_R * libm::sqrt(1000.0)
 }
 
 /// Top of the three light layers of [`heavy_on_layers`].
@@ -93,7 +98,7 @@ fn layers_top() -> f64 {
 
 /// Initial height of the top of the heavy disk of [`heavy_on_layers`].
 pub fn heavy_top() -> f64 {
-    layers_top() + 2.0 * HEAVY_LIGHT_R * libm::sqrt(1000.0) + 1e-3
+    layers_top() + 2.0 * heavy_r() + 1e-3
 }
 
 /// 20 unit disks stacked exactly vertically at x = 2 on the floor of [`floor`]`(4, θc)`.

@@ -55,7 +55,8 @@ pub const OVERLAP_SWEEPS_PER_CLOSING: u64 = 10;
 /// whatever its mass ratios. Mass-weighted sweeps contract by about 1 − m_light/m_heavy per
 /// pair of sweeps: a disk 1000 times heavier than its supports kept an overlap of 3e-4 d after
 /// 200 of them (`docs/stability.md`, `heavy1000`). The phase runs only if the last weighted
-/// sweep still moved a stacked pair whose upper disk is the heavier, so steps whose weighted
+/// sweep still met an overlap of a stacked pair whose upper disk is the heavier (moved or cut
+/// to the travel budget), so steps whose weighted
 /// sweeps settle, and beds of equal disks, are unchanged bit for bit: run on every unsettled
 /// step, it made the relaxation of a monodisperse 1000-disk CA bed take 27 times as many
 /// steps (`docs/stability.md`, finding 16).
@@ -1234,7 +1235,7 @@ impl<'a> CdMut<'a> {
         // non-penetration has the last word. (In u64: the bound overflowed u32 for a cap near
         // u32::MAX, fuzz finding F17.)
         // A third phase runs only if those did not settle either, with a heavier disk on a
-        // lighter one among the pairs they still moved: as many sweeps again that remove each
+        // lighter one among the overlaps they still met: as many sweeps again that remove each
         // overlap by moving the upper disk alone (shock propagation), which a mass ratio cannot
         // slow down (see `SHOCK_SWEEPS_PER_CLOSING`).
         let weighted = cap.saturating_mul(1 + OVERLAP_SWEEPS_PER_CLOSING);
@@ -1242,8 +1243,8 @@ impl<'a> CdMut<'a> {
         for sweep in 0..weighted.saturating_add(cap.saturating_mul(SHOCK_SWEEPS_PER_CLOSING)) {
             let close = sweep < cap;
             let shock = sweep >= weighted;
-            // The shock phase runs only for a bed whose last weighted sweep still moved a
-            // heavier disk off a lighter one: equal disks share an overlap evenly, and moving
+            // The shock phase runs only for a bed whose last weighted sweep still met an
+            // overlap under a heavier disk: equal disks share an overlap evenly, and moving
             // the upper one alone made relaxed monodisperse beds creep (finding 16).
             if sweep == weighted && !heavy_on_top {
                 break;
