@@ -26,6 +26,9 @@
 //!   with `projection = 0, closing = Full` (the cost of the projection and closing law);
 //! - `GRANBED_BENCH_PROGRESS=k`: in `deposit`, print the running totals (wall, CPU, steps,
 //!   unconverged steps, overlap) to stderr every k disks;
+//! - `GRANBED_BENCH_BED_CACHE=dir`: in `step`, save each resting bed to `dir` and restore it
+//!   from there on later runs instead of building it again (delete `dir` after a kernel
+//!   change that may move the bed's bits);
 //! - `GRANBED_BENCH_REPS` (default 3).
 use granbed::cd::ClosingLaw;
 use granbed::cd::local::{Block, Law, Prepared, solve_prepared};
@@ -137,7 +140,11 @@ fn bench_step(reps: usize) {
         };
         let mut cd = cd_from_env();
         cd.solver = apply_solver_env(cd.solver);
-        let relaxed = if std::env::var("GRANBED_BENCH_STEP_BED").is_ok_and(|v| v == "deposit") {
+        let deposit = std::env::var("GRANBED_BENCH_STEP_BED").is_ok_and(|v| v == "deposit");
+        let cache = bed_cache_path(if deposit { "deposit" } else { "relaxed" }, n, width);
+        let relaxed = if let Some(h) = cache.as_deref().and_then(|p| load_bed(p, &def, &cd, n)) {
+            h
+        } else if deposit {
             deposited_bed(&def, &cd, n)
         } else {
             // The relaxation uses the default solver with the GRANBED_BENCH_* overrides
@@ -159,6 +166,9 @@ fn bench_step(reps: usize) {
             );
             h
         };
+        if let Some(p) = cache.as_deref() {
+            save_bed(p, &relaxed);
+        }
         let also_off = std::env::var("GRANBED_BENCH_STEP_OFF").is_ok_and(|v| v == "1");
         for tol in env_list(
             "GRANBED_BENCH_STEP_TOLS",
@@ -186,6 +196,58 @@ fn bench_step(reps: usize) {
             }
         }
     }
+}
+
+/// `GRANBED_BENCH_BED_CACHE/step-{kind}-{n}-w{width}-{hash}.snap`, where the hash is the CD
+/// snapshot layout hash, or `None` without `GRANBED_BENCH_BED_CACHE`. A developer's shortcut
+/// past the 1000-disk relaxation (500+ CPU s): the file is the bed some earlier build made,
+/// so delete the directory when a kernel change may move the bed's bits.
+fn bed_cache_path(kind: &str, n: usize, width: f64) -> Option<String> {
+    let dir = std::env::var("GRANBED_BENCH_BED_CACHE").ok()?;
+    let hash = granbed::cd::snapshot::layout_hash();
+    Some(format!("{dir}/step-{kind}-{n}-w{width}-{hash:016x}.snap"))
+}
+
+/// The resting bed saved at `path` by [`save_bed`], restored into fresh heap storage for `n`
+/// disks (with the definition it was saved with: the timed steps set their solver); `None`
+/// when there is no such file.
+fn load_bed(path: &str, def: &BedDef, cd: &CdDef, n: usize) -> Option<Heap> {
+    let bytes = std::fs::read(path).ok()?;
+    let mut h = Heap::new(def, cd, n, 0);
+    let layout = granbed::CdLayout::for_def(def, cd, h.disks.len(), h.slots.len()).unwrap();
+    granbed::cd::snapshot::restore(
+        &bytes,
+        &mut h.st,
+        &mut h.disks,
+        &mut h.next,
+        &mut h.grid,
+        &mut h.cst,
+        &mut h.bodies,
+        &mut h.contacts,
+        &mut h.slots,
+        &layout,
+    )
+    .unwrap();
+    println!(
+        "bed {n} disks: restored from {path} ({} bytes)",
+        bytes.len()
+    );
+    Some(h)
+}
+
+/// Writes `h` as a CD snapshot to `path` (creating its directory) unless the file exists.
+fn save_bed(path: &str, h: &Heap) {
+    if std::path::Path::new(path).exists() {
+        return;
+    }
+    let v = h.view();
+    let mut buf = vec![0u8; granbed::cd::snapshot::size(&v)];
+    let k = granbed::cd::snapshot::save(&v, &mut buf).unwrap();
+    if let Some(dir) = std::path::Path::new(path).parent() {
+        std::fs::create_dir_all(dir).unwrap();
+    }
+    std::fs::write(path, &buf[..k]).unwrap();
+    println!("bed saved to {path}");
 }
 
 /// The resting bed of `GRANBED_BENCH_STEP_BED=deposit`: `n` disks deposited by CD (the
@@ -391,6 +453,9 @@ struct DepositRun {
     asleep: u64,
     /// Sum over steps of the mobile disks awake (with `GRANBED_BENCH_PROGRESS` only).
     awake: u64,
+    /// Sweeps and Krylov iterations of the steps that ended unconverged.
+    sweeps_unconverged: u64,
+    krylov_unconverged: u64,
 }
 
 fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
@@ -412,6 +477,8 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         z: 0.0,
         asleep: 0,
         awake: 0,
+        sweeps_unconverged: 0,
+        krylov_unconverged: 0,
     };
     let t = Instant::now();
     let cpu0 = cpu_ns();
@@ -440,6 +507,10 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
             r.visits += s.sweeps as u64 * s.contacts as u64;
             r.krylov += s.krylov_iterations as u64;
             r.unconverged += (s.converged == 0) as u64;
+            if s.converged == 0 {
+                r.sweeps_unconverged += s.sweeps as u64;
+                r.krylov_unconverged += s.krylov_iterations as u64;
+            }
             r.stalled += s.stalled as u64;
             r.penetration_max = r.penetration_max.max(s.penetration_max);
             r.contacts_max = r.contacts_max.max(s.contacts as u64);
@@ -515,6 +586,11 @@ fn bench_deposit(reps: usize) {
             best.z,
             best.asleep,
             def.seed,
+        );
+        println!(
+            "  unconverged steps: {:.1} % of the sweeps, {:.1} % of the Krylov iterations",
+            100.0 * best.sweeps_unconverged as f64 / best.sweeps.max(1) as f64,
+            100.0 * best.krylov_unconverged as f64 / best.krylov.max(1) as f64,
         );
     }
 }

@@ -167,11 +167,14 @@ pub struct Slot {
     pub(crate) gap: f64,
     pub(crate) off: f64,
     pub(crate) p: [f64; 3],
-    /// Krylov correction: active components (bit 0 n, 1 t, 2 r), residual, direction, W·dir.
+    /// Best iterate of the step (restored when a step ends unconverged).
     pub(crate) pbest: [f64; 3],
+    /// Krylov correction: active components (bit 0 n, 1 t, 2 r).
     pub(crate) kmask: u32,
     /// 1 if both bodies are fixed or asleep: the contact is left out of the solve (sleeping).
     pub(crate) frozen: u32,
+    /// Krylov correction: accumulated correction, residual, direction, and W·direction (then
+    /// the preconditioned residual, for the next direction).
     pub(crate) kx: [f64; 3],
     pub(crate) kr: [f64; 3],
     pub(crate) kd: [f64; 3],

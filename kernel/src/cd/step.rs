@@ -831,6 +831,13 @@ impl<'a> CdMut<'a> {
             s.kr = r;
             s.kd = z;
             rz += dot(r, z);
+            // The scratch of the bodies the correction acts on starts at zero; no other
+            // body's is read or written (an awake disk outside the active set, a sleeping or
+            // fixed one: the correction leaves their velocities unchanged).
+            bodies[s.a as usize].work = [0.0; WORK];
+            if s.b_mobile != 0 {
+                bodies[s.b as usize].work = [0.0; WORK];
+            }
         }
         if !(rz > 0.0 && rz.is_finite()) {
             return 0;
@@ -838,14 +845,21 @@ impl<'a> CdMut<'a> {
         let rz0 = rz;
         let mut ok = true;
         let mut done = 0u32;
-        for _ in 0..iters {
+        // β of the last iteration; the direction update d = z + β d is made in the scatter pass
+        // of the next iteration (z, the preconditioned residual, waits in `kw`), so that an
+        // iteration is three passes over the active contacts and none over the bodies.
+        let mut beta = f64::NAN;
+        for it in 0..iters {
             done += 1;
-            for b in bodies.iter_mut() {
-                b.work = [0.0; WORK];
-            }
             let mut ddd = 0.0;
-            for s in slots.iter() {
+            for s in slots.iter_mut() {
                 if s.kmask != 0 {
+                    if it > 0 {
+                        let z = s.kw;
+                        for (d, z) in s.kd.iter_mut().zip(z) {
+                            *d = z + beta * *d;
+                        }
+                    }
                     Self::scatter_work(bodies, s, s.kd);
                     let b = s.prep.block();
                     let d = s.kd;
@@ -869,43 +883,37 @@ impl<'a> CdMut<'a> {
                 ok = false;
                 break;
             }
-            for b in bodies.iter_mut() {
-                if b.fixed == 0 {
-                    b.vx += alpha * b.work[0];
-                    b.vy += alpha * b.work[1];
-                    b.w += alpha * b.work[2];
-                }
-            }
             let mut rz_new = 0.0;
             for s in slots.iter_mut() {
                 if s.kmask != 0 {
+                    // V += α M⁻¹ Hᵀ d, once per body: the first of its contacts applies its
+                    // scratch and zeroes it, so the others add α · 0 (no change: a velocity
+                    // component here is never −0, which + 0 would turn into +0).
+                    Self::take_work(&mut bodies[s.a as usize], alpha);
+                    if s.b_mobile != 0 {
+                        Self::take_work(&mut bodies[s.b as usize], alpha);
+                    }
                     for c in 0..3 {
                         let step = alpha * s.kd[c];
                         s.p[c] += step;
                         s.kx[c] += step;
                         s.kr[c] -= alpha * s.kw[c];
                     }
-                    rz_new += dot(s.kr, precond(s, s.kr));
+                    let z = precond(s, s.kr);
+                    rz_new += dot(s.kr, z);
+                    s.kw = z;
                 }
             }
             if !rz_new.is_finite() || rz_new > 1e6 * rz0 {
                 ok = false;
                 break;
             }
-            let beta = rz_new / rz;
+            beta = rz_new / rz;
             rz = rz_new;
             // Inexact solve: a linearisation the next sweeps may change is not worth more than a
             // 1e-4 reduction of the (preconditioned) residual, nor more than the step needs.
             if rz_new <= reduce2 * rz0 {
                 break;
-            }
-            for s in slots.iter_mut() {
-                if s.kmask != 0 {
-                    let z = precond(s, s.kr);
-                    for (d, z) in s.kd.iter_mut().zip(z) {
-                        *d = z + beta * *d;
-                    }
-                }
             }
         }
         if !ok {
@@ -943,6 +951,17 @@ impl<'a> CdMut<'a> {
             }
         }
         done
+    }
+
+    /// The Krylov velocity update of one body, V += α w (its scratch w), and w = 0.
+    #[inline(always)]
+    fn take_work(b: &mut super::state::Body, alpha: f64) {
+        if b.fixed == 0 {
+            b.vx += alpha * b.work[0];
+            b.vy += alpha * b.work[1];
+            b.w += alpha * b.work[2];
+        }
+        b.work = [0.0; WORK];
     }
 
     /// `apply` into the bodies' scratch vectors.
