@@ -1313,9 +1313,7 @@ impl<'a> CdMut<'a> {
                         (1.0, 0.0)
                     }
                 } else if s.b_mobile != 0 {
-                    // A stacked pair under a heavier disk: what the shock phase is for.
-                    let im_up = if ny > 0.0 { s.im_a } else { s.im_b };
-                    heavy_on_top |= ny.abs() > SHOCK_LEVEL_NY && im_up < s.im_a.max(s.im_b);
+                    heavy_on_top |= heavier_on_top(ny, s.im_a, s.im_b);
                     (s.im_a / (s.im_a + s.im_b), s.im_b / (s.im_a + s.im_b))
                 } else {
                     (1.0, 0.0)
@@ -1709,6 +1707,18 @@ fn relax(p: [f64; 3], old: [f64; 3], omega: f64, law: &Law) -> [f64; 3] {
     r
 }
 
+/// The shock phase's gate for one overlapping pair of mobile disks (candidate a, antagonist b,
+/// normal from b to a with vertical component `ny`, inverse masses as in the slot): a stacked
+/// pair (normal more than 30° from horizontal) whose upper disk is the heavier. Not a sleeping
+/// candidate on top (zero inverse mass in its slot: it stays put, and the mass weights give the
+/// whole move to the disk below); counted as heavier, it sent every sleeping deposition of
+/// equal disks through the shock phase (session 15: 2.4× the CG iterations at θ_c = 90°).
+#[inline]
+fn heavier_on_top(ny: f64, im_a: f64, im_b: f64) -> bool {
+    let im_up = if ny > 0.0 { im_a } else { im_b };
+    ny.abs() > SHOCK_LEVEL_NY && im_up > 0.0 && im_up < im_a.max(im_b)
+}
+
 /// `Case` from its stored code (for readers).
 pub(crate) fn case_of(code: u32) -> Case {
     Case::ALL.get(code as usize).copied().unwrap_or(Case::Open)
@@ -1718,6 +1728,24 @@ pub(crate) fn case_of(code: u32) -> Case {
 mod tests {
     use super::super::state::Body;
     use super::*;
+
+    /// The shock phase is for a heavier disk on a lighter one, nothing else: not equal disks,
+    /// not a light disk on a heavy one, not a side-by-side pair, and not a sleeping disk (zero
+    /// inverse mass in the slot) on an awake one, above or below.
+    #[test]
+    fn shock_gate_opens_only_under_a_heavier_disk() {
+        let (light, heavy) = (1.0, 1e-3);
+        let up = 0.9; // normal from b to a: a above b
+        assert!(heavier_on_top(up, heavy, light));
+        assert!(heavier_on_top(-up, light, heavy));
+        assert!(!heavier_on_top(up, light, heavy));
+        assert!(!heavier_on_top(-up, heavy, light));
+        assert!(!heavier_on_top(up, light, light));
+        assert!(!heavier_on_top(-up, heavy, heavy));
+        assert!(!heavier_on_top(0.3, heavy, light), "side by side");
+        assert!(!heavier_on_top(up, 0.0, light), "sleeping candidate on top");
+        assert!(!heavier_on_top(-up, 0.0, light), "sleeping candidate below");
+    }
 
     /// The block W of a slot must be the velocity response of `local_u` to `apply` (W = H M⁻¹
     /// Hᵀ, design note §6.2), for mobile and fixed antagonists, unequal radii, any frame.
