@@ -11,7 +11,9 @@
 //! - `GRANBED_BENCH_STEP_TOLS` (default "1e-2,1e-3,...,1e-8"): tolerances for `step`;
 //! - `GRANBED_BENCH_TOL`: the tolerance of `deposit` (default 1e-4, the issue's);
 //! - `GRANBED_BENCH_STALL`, `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`,
-//!   `GRANBED_BENCH_KRYLOV_GROWTH`, `GRANBED_BENCH_CHECK`: override those `SolverDef` fields;
+//!   `GRANBED_BENCH_KRYLOV_GROWTH`, `GRANBED_BENCH_CHECK`, `GRANBED_BENCH_MAX_FACTOR`: override
+//!   those `SolverDef` fields (and `GRANBED_BENCH_SLEEP`, `GRANBED_BENCH_SLEEP_SPEED`,
+//!   `GRANBED_BENCH_WAKE`: `sleep_steps`, `sleep_speed`, `wake`);
 //! - `GRANBED_BENCH_TOUCH`: `CdDef::touch` for `step` and `deposit` (default 1e-6);
 //! - `GRANBED_BENCH_PROJECTION`: `CdDef::projection` (default 1e-2; 0 = off),
 //!   `GRANBED_BENCH_CLOSING` (`frictionless`, the default, or `full`): `CdDef::closing`, and
@@ -26,6 +28,9 @@
 //!   with `projection = 0, closing = Full` (the cost of the projection and closing law);
 //! - `GRANBED_BENCH_PROGRESS=k`: in `deposit`, print the running totals (wall, CPU, steps,
 //!   unconverged steps, overlap) to stderr every k disks;
+//! - `GRANBED_BENCH_WAKE_STATS=1`: in `deposit` with sleeping, count the wake events (a disk
+//!   asleep before a step and awake after it) by depth, and the share of the solver work in
+//!   the steps that follow a step with one (an O(N) pass per step, included in the times);
 //! - `GRANBED_BENCH_BED_CACHE=dir`: in `step`, save each resting bed to `dir` and restore it
 //!   from there on later runs instead of building it again (delete `dir` after a kernel
 //!   change that may move the bed's bits);
@@ -385,9 +390,10 @@ fn scheme(cd: &CdDef) -> String {
 }
 
 /// Solver options at tolerance `tol`, overridden for experiments by `GRANBED_BENCH_STALL`,
-/// `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`, `GRANBED_BENCH_KRYLOV_GROWTH` and
-/// `GRANBED_BENCH_CHECK`, `GRANBED_BENCH_SLEEP` (`sleep_steps`), `GRANBED_BENCH_SLEEP_SPEED`
-/// and `GRANBED_BENCH_WAKE` (the `SolverDef` fields of the same meaning).
+/// `GRANBED_BENCH_KRYLOV`, `GRANBED_BENCH_KRYLOV_EVERY`, `GRANBED_BENCH_KRYLOV_GROWTH`,
+/// `GRANBED_BENCH_CHECK`, `GRANBED_BENCH_MAX_FACTOR`, `GRANBED_BENCH_SLEEP` (`sleep_steps`),
+/// `GRANBED_BENCH_SLEEP_SPEED` and `GRANBED_BENCH_WAKE` (the `SolverDef` fields of the same
+/// meaning).
 fn solver_from_env(tol: f64) -> SolverDef {
     apply_solver_env(SolverDef {
         tolerance: tol,
@@ -426,6 +432,9 @@ fn apply_solver_env(mut sd: SolverDef) -> SolverDef {
     if let Some(v) = ev("GRANBED_BENCH_WAKE") {
         sd.wake = v;
     }
+    if let Some(v) = ev("GRANBED_BENCH_MAX_FACTOR") {
+        sd.max_factor = v;
+    }
     sd
 }
 
@@ -456,6 +465,11 @@ struct DepositRun {
     /// Sweeps and Krylov iterations of the steps that ended unconverged.
     sweeps_unconverged: u64,
     krylov_unconverged: u64,
+    /// `GRANBED_BENCH_WAKE_STATS` only: wake events (a disk asleep before a step, awake after
+    /// it), by depth below the highest disk centre in bins of 2 d (the last bin: 38 d and more).
+    wakes: [u64; 20],
+    /// Steps that follow a step in which a disk woke, and their sweeps and Krylov iterations.
+    after_wake: [u64; 3],
 }
 
 fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
@@ -479,7 +493,12 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         awake: 0,
         sweeps_unconverged: 0,
         krylov_unconverged: 0,
+        wakes: [0; 20],
+        after_wake: [0; 3],
     };
+    let wake_stats = std::env::var_os("GRANBED_BENCH_WAKE_STATS").is_some();
+    let mut asleep_before: Vec<bool> = Vec::new();
+    let mut woke = false;
     let t = Instant::now();
     let cpu0 = cpu_ns();
     let progress = std::env::var("GRANBED_BENCH_PROGRESS")
@@ -501,7 +520,32 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         c.release().unwrap();
         let mut settled = false;
         for _ in 0..cd.settle.max_steps {
+            if wake_stats {
+                asleep_before.clear();
+                let v = c.as_ref();
+                let ss = cd.solver.sleep_steps;
+                asleep_before.extend(v.bodies().iter().map(|b| b.is_asleep(ss)));
+            }
             let s = c.step().unwrap();
+            if wake_stats {
+                if woke {
+                    r.after_wake[0] += 1;
+                    r.after_wake[1] += s.sweeps as u64;
+                    r.after_wake[2] += s.krylov_iterations as u64;
+                }
+                woke = false;
+                let v = c.as_ref();
+                let disks = v.bed().disks();
+                let top = disks.iter().map(|d| d.y).fold(f64::NEG_INFINITY, f64::max);
+                let ss = cd.solver.sleep_steps;
+                for (k, b) in v.bodies().iter().enumerate() {
+                    if asleep_before.get(k) == Some(&true) && !b.is_asleep(ss) {
+                        let depth = (top - disks[k].y) / (2.0 * disks[k].r);
+                        r.wakes[((depth / 2.0) as usize).min(19)] += 1;
+                        woke = true;
+                    }
+                }
+            }
             r.steps += 1;
             r.sweeps += s.sweeps as u64;
             r.visits += s.sweeps as u64 * s.contacts as u64;
@@ -592,6 +636,18 @@ fn bench_deposit(reps: usize) {
             100.0 * best.sweeps_unconverged as f64 / best.sweeps.max(1) as f64,
             100.0 * best.krylov_unconverged as f64 / best.krylov.max(1) as f64,
         );
+        if std::env::var_os("GRANBED_BENCH_WAKE_STATS").is_some() {
+            let total: u64 = best.wakes.iter().sum();
+            let [st, sw, kr] = best.after_wake;
+            println!(
+                "  wakes: {total} ({:.1} per step); steps after a step with a wake: {st} ({:.1} %), {:.1} % of the sweeps, {:.1} % of the Krylov iterations; by depth (2 d bins from the top): {:?}",
+                total as f64 / best.steps.max(1) as f64,
+                100.0 * st as f64 / best.steps.max(1) as f64,
+                100.0 * sw as f64 / best.sweeps.max(1) as f64,
+                100.0 * kr as f64 / best.krylov.max(1) as f64,
+                best.wakes,
+            );
+        }
     }
 }
 
