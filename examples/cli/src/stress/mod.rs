@@ -87,6 +87,14 @@ pub struct StressArgs {
     /// kernel's, `SolverDef::projection_sweeps`).
     #[arg(long = "cd-projection-sweeps", value_name = "N")]
     pub projection_sweeps: Option<u32>,
+    /// CD solver of every case: sleeping, quiet steps before a disk sleeps (0 = off; default:
+    /// the kernel's, `SolverDef::sleep_steps`).
+    #[arg(long = "cd-sleep", value_name = "STEPS")]
+    pub sleep_steps: Option<u32>,
+    /// CD solver of every case: sleeping, imbalance that wakes a sleeping disk, as a fraction
+    /// of its load (default: the kernel's, `SolverDef::wake`).
+    #[arg(long = "cd-wake", value_name = "FRACTION")]
+    pub wake: Option<f64>,
 }
 
 impl StressArgs {
@@ -105,6 +113,12 @@ impl StressArgs {
         }
         if let Some(v) = self.projection_sweeps {
             d.solver.projection_sweeps = v;
+        }
+        if let Some(v) = self.sleep_steps {
+            d.solver.sleep_steps = v;
+        }
+        if let Some(v) = self.wake {
+            d.solver.wake = v;
         }
         d
     }
@@ -190,6 +204,10 @@ mod tests {
         let t = a.tune(tiny);
         assert_eq!(t.dt, tiny.dt);
         assert_eq!(t.solver.krylov_growth, 3);
+        let slept = StressArgs::try_parse_from(["stress", "--cd-sleep", "10", "--cd-wake", "0.2"])
+            .expect("sleep flags parse")
+            .cd();
+        assert_eq!((slept.solver.sleep_steps, slept.solver.wake), (10, 0.2));
         // Without the flags every case runs the kernel's defaults.
         let bare = StressArgs::try_parse_from(["stress"]).expect("defaults parse");
         assert_eq!(bare.cd(), granbed::cd::CdDef::default());
