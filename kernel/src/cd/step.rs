@@ -953,14 +953,15 @@ impl<'a> CdMut<'a> {
         done
     }
 
-    /// The Krylov velocity update of one body, V += α w (its scratch w), and w = 0.
+    /// The Krylov velocity update of one body, V += α w (its scratch w), and w = 0. Only the
+    /// bodies of active slots come here, and those are mobile: detection makes the mobile disk
+    /// of a pair the candidate and marks a fixed antagonist `b_mobile = 0`.
     #[inline(always)]
     fn take_work(b: &mut super::state::Body, alpha: f64) {
-        if b.fixed == 0 {
-            b.vx += alpha * b.work[0];
-            b.vy += alpha * b.work[1];
-            b.w += alpha * b.work[2];
-        }
+        debug_assert!(b.fixed == 0, "a fixed body in an active slot");
+        b.vx += alpha * b.work[0];
+        b.vy += alpha * b.work[1];
+        b.w += alpha * b.work[2];
         b.work = [0.0; WORK];
     }
 
