@@ -497,6 +497,7 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
         after_wake: [0; 3],
     };
     let wake_stats = std::env::var_os("GRANBED_BENCH_WAKE_STATS").is_some();
+    let ss = cd.solver.sleep_steps;
     let mut asleep_before: Vec<bool> = Vec::new();
     let mut woke = false;
     let t = Instant::now();
@@ -523,7 +524,6 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
             if wake_stats {
                 asleep_before.clear();
                 let v = c.as_ref();
-                let ss = cd.solver.sleep_steps;
                 asleep_before.extend(v.bodies().iter().map(|b| b.is_asleep(ss)));
             }
             let s = c.step().unwrap();
@@ -537,7 +537,6 @@ fn deposit_run(def: &BedDef, cd: &CdDef, n: usize) -> DepositRun {
                 let v = c.as_ref();
                 let disks = v.bed().disks();
                 let top = disks.iter().map(|d| d.y).fold(f64::NEG_INFINITY, f64::max);
-                let ss = cd.solver.sleep_steps;
                 for (k, b) in v.bodies().iter().enumerate() {
                     if asleep_before.get(k) == Some(&true) && !b.is_asleep(ss) {
                         let depth = (top - disks[k].y) / (2.0 * disks[k].r);
