@@ -63,8 +63,8 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_BAND_STANDARD = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_BAND_BOTTOM70 = 1_c_int32_t
 
-    !> GbRollingRadius, GbSweepOrder, GbClosingLaw: values of GbCdDef%rolling_radius,
-    !> GbCdDef%order and GbCdDef%closing.
+    !> GbRollingRadius, GbSweepOrder, GbClosingLaw, GbPreconditioner: values of
+    !> GbCdDef%rolling_radius, GbCdDef%order, GbCdDef%closing and GbCdDef%preconditioner.
     integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_CANDIDATE = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_REDUCED = 1_c_int32_t
     integer(c_int32_t), parameter, public :: GB_ROLLING_RADIUS_MEAN = 2_c_int32_t
@@ -74,6 +74,8 @@ module granbed
     integer(c_int32_t), parameter, public :: GB_SWEEP_ORDER_SHUFFLED = 2_c_int32_t
     integer(c_int32_t), parameter, public :: GB_CLOSING_LAW_FRICTIONLESS = 0_c_int32_t
     integer(c_int32_t), parameter, public :: GB_CLOSING_LAW_FULL = 1_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_PRECONDITIONER_BLOCK_JACOBI = 0_c_int32_t
+    integer(c_int32_t), parameter, public :: GB_PRECONDITIONER_TREE = 1_c_int32_t
 
     !> Everything a bed is made from; get one from gb_bed_def_default() (units: diameters,
     !> degrees; see granbed.h for ranges and defaults).
@@ -186,6 +188,7 @@ module granbed
         real(c_double) :: sleep_speed
         real(c_double) :: wake
         integer(c_int32_t) :: sleep_steps
+        integer(c_int32_t) :: preconditioner
         integer(c_int32_t) :: cookie
     end type GbCdDef
 

@@ -317,6 +317,35 @@ typedef uint32_t GbClosingLaw;
 #endif // __cplusplus
 
 /**
+ * Preconditioner of the solver's Krylov correction (values of `GbCdDef::preconditioner`; the
+ * kernel's `Preconditioner`).
+ */
+enum GbPreconditioner
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+    /**
+     * The inverse of each contact's 3x3 diagonal block (default).
+     */
+    GB_PRECONDITIONER_BLOCK_JACOBI = 0,
+    /**
+     * A support tree solved exactly, block Jacobi for the other contacts, where the active
+     * set is near-isostatic (block Jacobi elsewhere; `docs/cd.md` §5). Fastest on ballistic
+     * beds (theta_c near 90 degrees). Needs the `tree` feature (default), else
+     * `GB_STATUS_UNSUPPORTED`.
+     */
+    GB_PRECONDITIONER_TREE = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum GbPreconditioner GbPreconditioner;
+#else
+typedef uint32_t GbPreconditioner;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
  * A bed placed by `gb_bed_init()` in memory the caller owns. Opaque: use it only through
  * `GbBed*` pointers returned by `gb_bed_init()`.
  */
@@ -727,6 +756,11 @@ typedef struct GbCdDef {
      * every contact is solved in every step).
      */
     uint32_t sleep_steps;
+    /**
+     * Solver: preconditioner of the Krylov correction, a `GbPreconditioner` value (default
+     * `GB_PRECONDITIONER_BLOCK_JACOBI`).
+     */
+    uint32_t preconditioner;
     /**
      * Set by `gb_cd_def_default()`; leave it alone. Any other value gives
      * `GB_STATUS_UNINITIALIZED_DEF`.

@@ -68,6 +68,20 @@ pub enum GbClosingLaw {
     Full = 1,
 }
 
+/// Preconditioner of the solver's Krylov correction (values of `GbCdDef::preconditioner`; the
+/// kernel's `Preconditioner`).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GbPreconditioner {
+    /// The inverse of each contact's 3x3 diagonal block (default).
+    BlockJacobi = 0,
+    /// A support tree solved exactly, block Jacobi for the other contacts, where the active
+    /// set is near-isostatic (block Jacobi elsewhere; `docs/cd.md` §5). Fastest on ballistic
+    /// beds (theta_c near 90 degrees). Needs the `tree` feature (default), else
+    /// `GB_STATUS_UNSUPPORTED`.
+    Tree = 1,
+}
+
 /// Everything the contact-dynamics model needs besides the `GbBedDef` (which gives the
 /// geometry, the boundaries, the seed and theta_c, mu_r = tan theta_c). Get one from
 /// `gb_cd_def_default()`, then change fields. Units and ranges: `docs/cd.md`, section 2 (the
@@ -151,6 +165,9 @@ pub struct GbCdDef {
     /// Sleeping: consecutive quiet steps after which a disk falls asleep (default 0 = off:
     /// every contact is solved in every step).
     pub sleep_steps: u32,
+    /// Solver: preconditioner of the Krylov correction, a `GbPreconditioner` value (default
+    /// `GB_PRECONDITIONER_BLOCK_JACOBI`).
+    pub preconditioner: u32,
     /// Set by `gb_cd_def_default()`; leave it alone. Any other value gives
     /// `GB_STATUS_UNINITIALIZED_DEF`.
     pub cookie: u32,
@@ -381,7 +398,8 @@ mod imp {
     use core::mem::{align_of, size_of};
     use kernel::cd::{
         Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, ClosingLaw, ContactForce,
-        RelaxSummary, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, StepStats, SweepOrder,
+        Preconditioner, RelaxSummary, RollingRadius, RunSummary, SettleDef, Slot, SolverDef,
+        StepStats, SweepOrder,
     };
     use kernel::{BedDef, BedMut, BedRef, BedState, CdDef, Disk};
 
@@ -588,6 +606,7 @@ mod imp {
                 krylov,
                 krylov_every,
                 krylov_growth,
+                preconditioner,
                 projection_sweeps,
                 sleep_steps,
                 sleep_speed,
@@ -646,6 +665,10 @@ mod imp {
                 sleep_speed,
                 wake,
                 sleep_steps,
+                preconditioner: match preconditioner {
+                    Preconditioner::BlockJacobi => GbPreconditioner::BlockJacobi as u32,
+                    Preconditioner::Tree => GbPreconditioner::Tree as u32,
+                },
                 cookie: CD_DEF_COOKIE,
             }
         }
@@ -687,6 +710,7 @@ mod imp {
                 sleep_speed,
                 wake,
                 sleep_steps,
+                preconditioner,
                 cookie,
             } = *self;
             if cookie != CD_DEF_COOKIE {
@@ -708,6 +732,11 @@ mod imp {
             let closing = match closing {
                 0 => ClosingLaw::Frictionless,
                 1 => ClosingLaw::Full,
+                _ => return Err(GbStatus::InvalidEnum),
+            };
+            let preconditioner = match preconditioner {
+                0 => Preconditioner::BlockJacobi,
+                1 => Preconditioner::Tree,
                 _ => return Err(GbStatus::InvalidEnum),
             };
             Ok(CdDef {
@@ -736,6 +765,7 @@ mod imp {
                     krylov,
                     krylov_every,
                     krylov_growth,
+                    preconditioner,
                     projection_sweeps,
                     sleep_steps,
                     sleep_speed,
@@ -1409,6 +1439,7 @@ pub extern "C" fn gb_cd_def_default() -> GbCdDef {
             sleep_speed: 0.0,
             wake: 0.0,
             sleep_steps: 0,
+            preconditioner: 0,
             cookie: 0,
         }
     }

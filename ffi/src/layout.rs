@@ -97,7 +97,7 @@ assert_offset!(GbMetrics, counters, 256);
 assert_offset!(GbMetrics, band_valid, 320);
 assert_offset!(GbMetrics, reserved, 324);
 
-assert_size!(GbCdDef, 208);
+assert_size!(GbCdDef, 216);
 assert_offset!(GbCdDef, diameter_m, 0);
 assert_offset!(GbCdDef, gravity, 8);
 assert_offset!(GbCdDef, dt, 16);
@@ -131,7 +131,8 @@ assert_offset!(GbCdDef, closing, 180);
 assert_offset!(GbCdDef, sleep_speed, 184);
 assert_offset!(GbCdDef, wake, 192);
 assert_offset!(GbCdDef, sleep_steps, 200);
-assert_offset!(GbCdDef, cookie, 204);
+assert_offset!(GbCdDef, preconditioner, 204);
+assert_offset!(GbCdDef, cookie, 208);
 
 assert_size!(GbStepStats, 72);
 assert_offset!(GbStepStats, residual, 0);

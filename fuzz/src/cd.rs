@@ -28,7 +28,7 @@
 use crate::Input;
 use kernel::cd::snapshot as cds;
 use kernel::cd::{
-    Body, CdContact, ClosingLaw, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, SweepOrder,
+    Body, CdContact, ClosingLaw, Preconditioner, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, SweepOrder,
 };
 use kernel::{
     BedDef, BedMut, BedRef, BedState, Bottom, CdDef, CdLayout, CdMut, CdRef, CdState, Disk, Error,
@@ -198,7 +198,7 @@ fn u32_field(inp: &mut Input<'_>) -> u32 {
 fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
     let n = inp.u8() % 9;
     for _ in 0..n {
-        let which = inp.u8() % 34;
+        let which = inp.u8() % 35;
         match which {
             0 => d.diameter_m = inp.f64(),
             1 => d.gravity = inp.f64(),
@@ -246,6 +246,10 @@ fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
             30 => d.solver.sleep_steps = u32_field(inp),
             31 => d.solver.sleep_speed = inp.f64(),
             32 => d.solver.wake = inp.f64(),
+            33 => {
+                d.solver.preconditioner = [Preconditioner::BlockJacobi, Preconditioner::Tree]
+                    [(inp.u8() % 2) as usize]
+            }
             _ => {
                 // Paper-like variations that stay valid: theta 1, mu_s finite, sleeping on.
                 d.theta = 1.0;

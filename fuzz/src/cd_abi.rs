@@ -99,7 +99,7 @@ fn u32_field(inp: &mut Input<'_>) -> u32 {
 /// Sets up to eight fields of `c` to fuzzed values.
 fn fuzz_cd_def(inp: &mut Input<'_>, c: &mut GbCdDef) {
     for _ in 0..inp.u8() % 9 {
-        match inp.u8() % 35 {
+        match inp.u8() % 36 {
             0 => c.diameter_m = inp.f64(),
             1 => c.gravity = inp.f64(),
             2 => c.dt = inp.f64(),
@@ -134,6 +134,7 @@ fn fuzz_cd_def(inp: &mut Input<'_>, c: &mut GbCdDef) {
             31 => c.sleep_steps = u32_field(inp),
             32 => c.sleep_speed = inp.f64(),
             33 => c.wake = inp.f64(),
+            34 => c.preconditioner = u32_field(inp) % 3,
             _ => {
                 // Paper-like variations that stay valid, sleeping on.
                 c.theta = 1.0;

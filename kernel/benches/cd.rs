@@ -435,6 +435,13 @@ fn apply_solver_env(mut sd: SolverDef) -> SolverDef {
     if let Some(v) = ev("GRANBED_BENCH_MAX_FACTOR") {
         sd.max_factor = v;
     }
+    if let Ok(v) = std::env::var("GRANBED_BENCH_PRECOND") {
+        sd.preconditioner = match v.trim() {
+            "tree" => granbed::cd::Preconditioner::Tree,
+            "jacobi" => granbed::cd::Preconditioner::BlockJacobi,
+            other => panic!("GRANBED_BENCH_PRECOND: {other:?} is not tree or jacobi"),
+        };
+    }
     sd
 }
 

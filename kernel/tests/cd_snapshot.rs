@@ -385,7 +385,7 @@ fn damaged_cd_snapshots_are_refused_and_the_target_is_untouched() {
     }
     // Forged fields that pass the checksum: a NaN velocity, an impulse index past the bodies,
     // contacts out of order, a base disk moved, a mobile base disk, a NaN CD definition.
-    let fixed = 32 + 172 + 204 + 24 + 8 + 64 + 72;
+    let fixed = 32 + 172 + 208 + 24 + 8 + 64 + 72;
     let len = src.view().bed().disks().len();
     let bodies_at = fixed + 24 * len;
     let contacts_at = bodies_at + 56 * len;
@@ -419,7 +419,7 @@ fn damaged_cd_snapshots_are_refused_and_the_target_is_untouched() {
         }),
         (
             "base disk moved",
-            forge(32 + 172 + 204 + 24 + 8 + 64 + 72, &0.75f64.to_le_bytes()),
+            forge(32 + 172 + 208 + 24 + 8 + 64 + 72, &0.75f64.to_le_bytes()),
         ),
         (
             "base body mobile",
@@ -436,7 +436,7 @@ fn damaged_cd_snapshots_are_refused_and_the_target_is_untouched() {
         ),
         (
             "steps u64::MAX",
-            forge(32 + 172 + 204 + 24 + 8, &u64::MAX.to_le_bytes()),
+            forge(32 + 172 + 208 + 24 + 8, &u64::MAX.to_le_bytes()),
         ),
     ] {
         refused(&mut t, &b, Error::BadSnapshot, what);

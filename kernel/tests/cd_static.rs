@@ -10,21 +10,25 @@
 //!   disk (net force and torque, weight included) within 1e-6 m g and 1e-6 m g d;
 //! - every contact satisfies the laws on forces: N >= 0 and |M| <= mu_r r_i N (1 + 1e-9);
 //! - overlaps stay below 1e-3 d (in fact far below).
+//!
+//! Each with both preconditioners of the Krylov correction (block Jacobi and, with the `tree`
+//! feature, the tree).
 #![cfg(all(feature = "cd", feature = "ca"))]
 #[path = "cd_common/mod.rs"]
 mod cd_common;
 use cd_common::*;
-use granbed::cd::{ContactForce, SolverDef};
+use granbed::cd::{ContactForce, Preconditioner, SolverDef};
 use granbed::{BedDef, CdDef};
 
-fn settled(theta_c: f64, seed: u64, n: usize) -> HeapCd {
+fn settled(theta_c: f64, seed: u64, n: usize, p: Preconditioner) -> HeapCd {
     let def = BedDef {
         width: 8.0,
         theta_c_deg: theta_c,
         seed,
         ..BedDef::default()
     };
-    let cd = CdDef::default();
+    let mut cd = CdDef::default();
+    cd.solver.preconditioner = p;
     let mut h = HeapCd::new(&def, &cd, n, n);
     let r = h.cd().relax(&mut []).unwrap();
     assert_eq!(r.settled, 1, "{r:?}");
@@ -33,11 +37,21 @@ fn settled(theta_c: f64, seed: u64, n: usize) -> HeapCd {
 
 #[test]
 fn relaxed_bed_stays_at_rest_and_its_forces_balance() {
-    for (theta_c, seed) in [(30.0, 1u64), (60.0, 2), (90.0, 3)] {
-        let mut h = settled(theta_c, seed, 40);
+    let cases = [(30.0, 1u64), (60.0, 2), (90.0, 3)];
+    let pres: &[Preconditioner] = if cfg!(feature = "tree") {
+        &[Preconditioner::BlockJacobi, Preconditioner::Tree]
+    } else {
+        &[Preconditioner::BlockJacobi]
+    };
+    for ((theta_c, seed), &p) in cases
+        .into_iter()
+        .flat_map(|c| pres.iter().map(move |p| (c, p)))
+    {
+        let mut h = settled(theta_c, seed, 40, p);
         let start: Vec<_> = h.disks.clone();
         let tight = SolverDef {
             tolerance: 1e-9,
+            preconditioner: p,
             ..SolverDef::default()
         };
         h.cst.set_solver(tight).unwrap();

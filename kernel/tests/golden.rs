@@ -176,7 +176,7 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
     hash: 0xBCD9_DBF9_3E8C_F9E0,
-    snapshot_fnv: 0xD186_96ED_5714_8BFD,
+    snapshot_fnv: 0x09EE_829E_DD70_25FD,
 };
 
 /// Pinned values of the golden CD scene.
@@ -209,13 +209,13 @@ fn golden_cd() -> cd_common::HeapCd {
 }
 
 /// FNV-1a 64 of the CD snapshot of `v` (the snapshot length is checked against the format:
-/// 576 fixed bytes, 24 per disk, 56 per body, 64 per contact, 8 of checksum).
+/// 580 fixed bytes, 24 per disk, 56 per body, 64 per contact, 8 of checksum).
 #[cfg(all(feature = "cd", feature = "snapshot"))]
 fn cd_snapshot_fnv(v: &granbed::CdRef<'_>) -> u64 {
     let mut buf = vec![0u8; granbed::cd::snapshot::size(v)];
     let n = granbed::cd::snapshot::save(v, &mut buf).unwrap();
     let (len, contacts) = (v.bed().disks().len(), v.contacts().len());
-    assert_eq!(n, 576 + 80 * len + 64 * contacts + 8);
+    assert_eq!(n, 580 + 80 * len + 64 * contacts + 8);
     let mut f: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in &buf[..n] {
         f ^= b as u64;

@@ -227,6 +227,17 @@ int main(void)
     bad.order = 3;
     EXPECT_SAME(gb_cd_size(&def, &bad, cap, ccap, &sz), GB_STATUS_INVALID_ENUM);
     EXPECT_SAME(gb_cd_set_def(bed, &bad), GB_STATUS_INVALID_ENUM);
+    bad = cdef;
+    bad.preconditioner = 2;
+    EXPECT_SAME(gb_cd_size(&def, &bad, cap, ccap, &sz), GB_STATUS_INVALID_ENUM);
+    EXPECT_SAME(gb_cd_set_def(bed, &bad), GB_STATUS_INVALID_ENUM);
+    /* The tree preconditioner is a valid choice (the archive carries the `tree` feature). */
+    {
+        size_t tree_sz = 0;
+        bad.preconditioner = GB_PRECONDITIONER_TREE;
+        EXPECT(gb_cd_size(&def, &bad, cap, ccap, &tree_sz), GB_STATUS_OK);
+        CHECK(tree_sz > 0);
+    }
     for (k = 0; k < sizeof double_fields / sizeof double_fields[0]; k++) {
         const double nan = NAN;
         bad = cdef;

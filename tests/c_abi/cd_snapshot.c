@@ -362,11 +362,11 @@ static void damage(void)
         free(g);
     }
     /* Forged fields, checksum put right. Offsets: header 32 bytes (magic 8, version 4, kind 4,
-     * layout hash 8, payload length 8); payload: bed 172, CD definition 204, counts 24 (contact
+     * layout hash 8, payload length 8); payload: bed 172, CD definition 208, counts 24 (contact
      * capacity, contacts, bodies, contacts needed, quiet steps, pad), SWEEP draws 8, counters
      * 64, last step 72, then 24 bytes per disk. */
     {
-        const size_t counts = 32 + 172 + 204, disks = counts + 24 + 8 + 64 + 72;
+        const size_t counts = 32 + 172 + 208, disks = counts + 24 + 8 + 64 + 72;
         const size_t first = disks + 24 * base; /* the first deposited disk */
         memcpy(f, s, len);
         fix_checksum(f, len);

@@ -70,7 +70,7 @@
     OFFSET(GbMetrics, counters, 256)            \
     OFFSET(GbMetrics, band_valid, 320)          \
     OFFSET(GbMetrics, reserved, 324)            \
-    SIZE(GbCdDef, 208)                          \
+    SIZE(GbCdDef, 216)                          \
     OFFSET(GbCdDef, diameter_m, 0)              \
     OFFSET(GbCdDef, gravity, 8)                 \
     OFFSET(GbCdDef, dt, 16)                     \
@@ -104,7 +104,8 @@
     OFFSET(GbCdDef, sleep_speed, 184)           \
     OFFSET(GbCdDef, wake, 192)                  \
     OFFSET(GbCdDef, sleep_steps, 200)           \
-    OFFSET(GbCdDef, cookie, 204)                \
+    OFFSET(GbCdDef, preconditioner, 204)        \
+    OFFSET(GbCdDef, cookie, 208)                \
     SIZE(GbStepStats, 72)                       \
     OFFSET(GbStepStats, residual, 0)            \
     OFFSET(GbStepStats, residual_max, 8)        \

@@ -122,6 +122,7 @@ program layout
     call offset_line("GbCdDef.sleep_speed", c_loc(cdd%sleep_speed), c_loc(cdd))
     call offset_line("GbCdDef.wake", c_loc(cdd%wake), c_loc(cdd))
     call offset_line("GbCdDef.sleep_steps", c_loc(cdd%sleep_steps), c_loc(cdd))
+    call offset_line("GbCdDef.preconditioner", c_loc(cdd%preconditioner), c_loc(cdd))
     call offset_line("GbCdDef.cookie", c_loc(cdd%cookie), c_loc(cdd))
     call size_line("GbStepStats", c_sizeof(ss))
     call offset_line("GbStepStats.residual", c_loc(ss%residual), c_loc(ss))

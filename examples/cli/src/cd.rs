@@ -19,8 +19,8 @@
 use crate::error::CliError;
 use crate::heap::kernel_err;
 use granbed::cd::{
-    Body, CdContact, CdDef, CdLayout, CdMut, CdRef, CdState, ClosingLaw, RelaxSummary, RunSummary,
-    Slot, WALL_LEFT,
+    Body, CdContact, CdDef, CdLayout, CdMut, CdRef, CdState, ClosingLaw, Preconditioner,
+    RelaxSummary, RunSummary, Slot, WALL_LEFT,
 };
 use granbed::{BedDef, BedMut, BedRef, BedState, Disk};
 
@@ -85,6 +85,36 @@ pub struct CdArgs {
     /// guard, a Krylov correction every 10 sweeps; at least 1; docs/stability.md, finding 12).
     #[arg(long = "cd-cold-max-sweeps", value_name = "N", default_value_t = CdDef::default().solver.cold_max_sweeps)]
     pub cold_max_sweeps: u32,
+    /// CD solver: preconditioner of the Krylov correction (docs/cd.md §5).
+    #[arg(long = "cd-precond", value_name = "KIND", value_enum, default_value_t = Precond::from(CdDef::default().solver.preconditioner))]
+    pub preconditioner: Precond,
+}
+
+/// `--cd-precond`: the kernel's `Preconditioner`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precond {
+    /// The inverse of each contact's 3x3 diagonal block.
+    Jacobi,
+    /// A support tree solved exactly, block Jacobi for the other contacts.
+    Tree,
+}
+
+impl From<Preconditioner> for Precond {
+    fn from(c: Preconditioner) -> Self {
+        match c {
+            Preconditioner::BlockJacobi => Precond::Jacobi,
+            Preconditioner::Tree => Precond::Tree,
+        }
+    }
+}
+
+impl From<Precond> for Preconditioner {
+    fn from(c: Precond) -> Self {
+        match c {
+            Precond::Jacobi => Preconditioner::BlockJacobi,
+            Precond::Tree => Preconditioner::Tree,
+        }
+    }
 }
 
 /// `--cd-closing`: the kernel's `ClosingLaw`.
@@ -139,6 +169,7 @@ impl CdArgs {
             krylov_growth: d.solver.krylov_growth,
             projection_sweeps: d.solver.projection_sweeps,
             cold_max_sweeps: d.solver.cold_max_sweeps,
+            preconditioner: d.solver.preconditioner.into(),
         }
     }
 
@@ -159,6 +190,7 @@ impl CdArgs {
         d.solver.krylov_growth = self.krylov_growth;
         d.solver.projection_sweeps = self.projection_sweeps;
         d.solver.cold_max_sweeps = self.cold_max_sweeps;
+        d.solver.preconditioner = self.preconditioner.into();
         d
     }
 
@@ -171,7 +203,7 @@ impl CdArgs {
                     "CD parameters (--cd-tol {}, --cd-dt {}, --cd-vmax {}, --cd-max-sweeps {}, \
                      --cd-settle-max-steps {}, --cd-projection {}, --cd-sleep {}, --cd-wake {}, \
                      --cd-sleep-speed {}, --cd-stall {}, --cd-krylov-growth {}, \
-                     --cd-projection-sweeps {}, --cd-cold-max-sweeps {})",
+                     --cd-projection-sweeps {}, --cd-cold-max-sweeps {}, --cd-precond {:?})",
                     self.tolerance,
                     self.dt,
                     self.v_max,
@@ -184,7 +216,8 @@ impl CdArgs {
                     self.stall_sweeps,
                     self.krylov_growth,
                     self.projection_sweeps,
-                    self.cold_max_sweeps
+                    self.cold_max_sweeps,
+                    self.preconditioner
                 ),
                 e,
             )
@@ -408,9 +441,11 @@ pub fn is_disk(j: u32) -> bool {
 /// The solver flags shared by `sweep`, `bed` and `stress`, with test values, as command-line
 /// words: stall 50, Krylov growth 3, projection sweeps 200.
 #[cfg(test)]
-pub(crate) const TEST_SOLVER_FLAGS: [&str; 6] = [
+pub(crate) const TEST_SOLVER_FLAGS: [&str; 8] = [
     "--cd-stall",
     "50",
+    "--cd-precond",
+    "tree",
     "--cd-krylov-growth",
     "3",
     "--cd-projection-sweeps",
@@ -440,6 +475,7 @@ mod tests {
         assert_eq!(d.solver.krylov_growth, 3);
         assert_eq!(d.solver.projection_sweeps, 200);
         assert_eq!(d.solver.cold_max_sweeps, 3000);
+        assert_eq!(d.solver.preconditioner, Preconditioner::Tree);
         assert_eq!(CdArgs::from_def(&d), f.cd);
         let bare = Flags::try_parse_from(["x"]).expect("defaults parse");
         assert_eq!(bare.cd.def(), CdDef::default());

@@ -56,6 +56,27 @@ pub enum SweepOrder {
     Shuffled,
 }
 
+/// Preconditioner of the Krylov correction ([`SolverDef::preconditioner`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Preconditioner {
+    /// The inverse of each active contact's (masked) 3×3 diagonal block of W.
+    BlockJacobi,
+    /// A support tree solved exactly (`docs/cd.md` §5, "Tree preconditioner"): each awake disk
+    /// with a fully active (sticking, below the rolling bound) contact to a lower-index disk,
+    /// or to a fixed or sleeping body, whose own chain of such contacts reaches a fixed or
+    /// sleeping body, takes the most upright such contact as its tree contact; the tree
+    /// contacts' block of W = H M⁻¹ Hᵀ is inverted exactly by two passes along the tree
+    /// (W_TT⁻¹ = H_T⁻ᵀ M H_T⁻¹, H_T square and block-triangular), the other contacts keep
+    /// their block-Jacobi inverse. The tree carries a load from the top of a stack to its base
+    /// in one application, where block Jacobi carries it one contact per iteration. Only on a
+    /// near-isostatic active set: a correction whose fully active contacts outnumber the
+    /// tree contacts by more than 10 % (each disk on two or more supports, a hyperstatic bed,
+    /// where the tree's iterates build self-stress the rolling bounds clip) uses block Jacobi,
+    /// to the bit. In practice: exact in about one iteration on ballistic beds (θc = 90°),
+    /// block Jacobi on dense beds. Needs the `tree` feature (else [`Error::Unsupported`]).
+    Tree,
+}
+
 /// Smallest relaxation ω [`SolverDef::relaxation`] accepts: with ω = 0.1 an impulse reaches
 /// 1 - 0.9^k of its local solution after k sweeps (95 % after 30), so contacts still close
 /// within a step; a smaller ω leaves them open for hundreds of sweeps and disks fall into each
@@ -131,6 +152,8 @@ pub struct SolverDef {
     /// CA packing unconverged after 100000 sweeps and multiplied the unconverged steps of a
     /// θc = 90° deposition (`docs/stability.md`).
     pub krylov_growth: u32,
+    /// Preconditioner of the Krylov correction (default [`Preconditioner::BlockJacobi`]).
+    pub preconditioner: Preconditioner,
     /// Most Gauss–Seidel sweeps of the position projection (`CdDef::projection`) per step
     /// that close gaps (default 20, >= 1), followed by at most
     /// [`OVERLAP_SWEEPS_PER_CLOSING`](crate::cd::OVERLAP_SWEEPS_PER_CLOSING) (10) times
@@ -175,6 +198,7 @@ impl Default for SolverDef {
             krylov: 1000,
             krylov_every: 10,
             krylov_growth: 1,
+            preconditioner: Preconditioner::BlockJacobi,
             projection_sweeps: 20,
             sleep_steps: 0,
             sleep_speed: 1e-2,
@@ -319,7 +343,8 @@ impl CdDef {
     /// Checks every field, and that the alert distance stays below two of the largest
     /// diameters of `bed` (beyond that the step is so coarse that detection would be the cost
     /// of the run). `Ok` means a CD bed can be built from `bed` and this definition.
-    /// [`Error::Unsupported`]: a finite `mu_s` in a build without the `sliding` feature.
+    /// [`Error::Unsupported`]: a finite `mu_s` in a build without the `sliding` feature,
+    /// sleeping without `sleep`, [`Preconditioner::Tree`] without `tree`.
     pub fn validate(&self, bed: &BedDef) -> Result<(), Error> {
         bed.validate()?;
         let s = &self.solver;
@@ -356,6 +381,10 @@ impl CdDef {
         }
         // Sleeping is compiled only with the `sleep` feature.
         if cfg!(not(feature = "sleep")) && self.solver.sleep_steps != 0 {
+            return Err(Error::Unsupported);
+        }
+        // The tree preconditioner is compiled only with the `tree` feature.
+        if cfg!(not(feature = "tree")) && self.solver.preconditioner == Preconditioner::Tree {
             return Err(Error::Unsupported);
         }
         check(s.tolerance > 0.0 && s.tolerance < 1.0 && s.max_factor > 0.0)?;
@@ -496,6 +525,22 @@ mod tests {
         assert_eq!(bad(|d| d.mu_s = 0.3), finite_mu_s);
         assert_eq!(bad(|d| d.mu_s = 0.0), finite_mu_s);
         assert_eq!(bad(|d| d.mu_s = f64::INFINITY), Ok(()));
+        // The tree preconditioner needs the `tree` feature (sleeping, `sleep`, likewise).
+        let tree = if cfg!(feature = "tree") {
+            Ok(())
+        } else {
+            Err(Error::Unsupported)
+        };
+        assert_eq!(
+            bad(|d| d.solver.preconditioner = Preconditioner::Tree),
+            tree
+        );
+        let sleep = if cfg!(feature = "sleep") {
+            Ok(())
+        } else {
+            Err(Error::Unsupported)
+        };
+        assert_eq!(bad(|d| d.solver.sleep_steps = 10), sleep);
         // ... and so is every constructor that validates: no layout, no state.
         let sliding = CdDef {
             mu_s: 0.3,

@@ -37,7 +37,10 @@ pub mod snapshot;
 pub mod state;
 mod step;
 
-pub use def::{CdDef, ClosingLaw, RollingRadius, SET_SPEED_MAX, SettleDef, SolverDef, SweepOrder};
+pub use def::{
+    CdDef, ClosingLaw, Preconditioner, RollingRadius, SET_SPEED_MAX, SettleDef, SolverDef,
+    SweepOrder,
+};
 pub use forces::ContactForce;
 pub use protocol::{RelaxSummary, RunSummary};
 pub use state::{

@@ -39,7 +39,9 @@
 //! disk or contact places `CapacityExceeded`, storage shorter than its layout `StorageTooSmall`,
 //! and in every case the target storage is left untouched.
 
-use super::def::{CdDef, ClosingLaw, RollingRadius, SettleDef, SolverDef, SweepOrder, Units};
+use super::def::{
+    CdDef, ClosingLaw, Preconditioner, RollingRadius, SettleDef, SolverDef, SweepOrder, Units,
+};
 use super::state::{
     Body, CdContact, CdCounters, CdLayout, CdMut, CdRef, CdState, FLOOR, Slot, StepStats,
     WALL_LEFT, WALL_RIGHT,
@@ -55,7 +57,7 @@ use crate::storage::{BedState, Disk};
 /// Kind tag of a contact-dynamics bed.
 pub const KIND_CD: u32 = 2;
 
-const DEF_PAYLOAD: usize = 18 * 8 + 15 * 4;
+const DEF_PAYLOAD: usize = 18 * 8 + 16 * 4;
 const STATE_PAYLOAD: usize = 6 * 4 + 8 + 8 * 8 + 5 * 8 + 8 * 4;
 const FIXED_PAYLOAD: usize = BED_PAYLOAD + DEF_PAYLOAD + STATE_PAYLOAD;
 const BODY_BYTES: usize = 6 * 8 + 2 * 4;
@@ -68,7 +70,7 @@ const LAYOUT: &str = concat!(
     "] cddef[diameter_m gravity dt v_max theta density mu_s alert_margin push_out tolerance max_factor \
 relaxation speed release_gap touch projection sleep_speed wake:f64 rolling_radius max_sweeps order check_interval \
 stall_sweeps cold_max_sweeps krylov krylov_every steps max_steps relax_max_steps krylov_growth \
-projection_sweeps closing sleep_steps:u32] \
+projection_sweeps closing sleep_steps preconditioner:u32] \
 state[contact_capacity n_contacts bodies_len contacts_needed quiet pad:u32 sweep:u64 \
 counters[steps sweeps unconverged stalled speed_clamps settle_cap_hits released \
 capacity_refusals]:u64 last[residual residual_max penetration_max kinetic_energy \
@@ -124,6 +126,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         krylov,
         krylov_every,
         krylov_growth,
+        preconditioner,
         projection_sweeps,
         sleep_steps,
         sleep_speed,
@@ -173,6 +176,10 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         ClosingLaw::Frictionless => 0,
         ClosingLaw::Full => 1,
     };
+    let preconditioner = match preconditioner {
+        Preconditioner::BlockJacobi => 0,
+        Preconditioner::Tree => 1,
+    };
     for v in [
         rr,
         max_sweeps,
@@ -189,6 +196,7 @@ fn write_def(w: &mut Writer<'_>, d: &CdDef) {
         projection_sweeps,
         closing,
         sleep_steps,
+        preconditioner,
     ] {
         w.u32(v);
     }
@@ -199,7 +207,7 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
     for v in f.iter_mut() {
         *v = r.f64()?;
     }
-    let mut u = [0u32; 15];
+    let mut u = [0u32; 16];
     for v in u.iter_mut() {
         *v = r.u32()?;
     }
@@ -219,6 +227,11 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
     let closing = match u[13] {
         0 => ClosingLaw::Frictionless,
         1 => ClosingLaw::Full,
+        _ => return Err(Error::BadSnapshot),
+    };
+    let preconditioner = match u[15] {
+        0 => Preconditioner::BlockJacobi,
+        1 => Preconditioner::Tree,
         _ => return Err(Error::BadSnapshot),
     };
     Ok(CdDef {
@@ -247,6 +260,7 @@ fn read_def(r: &mut Reader<'_>) -> Result<CdDef, Error> {
             krylov: u[6],
             krylov_every: u[7],
             krylov_growth: u[11],
+            preconditioner,
             projection_sweeps: u[12],
             sleep_steps: u[14],
             sleep_speed: f[16],

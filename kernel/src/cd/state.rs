@@ -169,7 +169,11 @@ pub struct Slot {
     pub(crate) p: [f64; 3],
     /// Best iterate of the step (restored when a step ends unconverged).
     pub(crate) pbest: [f64; 3],
-    /// Krylov correction: active components (bit 0 n, 1 t, 2 r).
+    /// Krylov correction: active components (bit 0 n, 1 t, 2 r); bit 3 ([`TREE`]) marks the
+    /// tree contact of its candidate disk under [`Preconditioner::Tree`].
+    ///
+    /// [`TREE`]: crate::cd::step::TREE
+    /// [`Preconditioner::Tree`]: crate::cd::Preconditioner::Tree
     pub(crate) kmask: u32,
     /// 1 if both bodies are fixed or asleep: the contact is left out of the solve (sleeping).
     pub(crate) frozen: u32,

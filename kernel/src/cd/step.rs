@@ -69,6 +69,15 @@ pub const SHOCK_SWEEPS_PER_CLOSING: u64 = 10;
 /// row sweep after sweep.
 const SHOCK_LEVEL_NY: f64 = 0.5;
 
+/// `Slot::kmask` bit of a tree contact under [`Preconditioner::Tree`](super::Preconditioner::Tree).
+pub(crate) const TREE: u32 = 0b1000;
+/// Under [`Preconditioner::Tree`](super::Preconditioner::Tree), the largest ratio of fully
+/// active contacts to tree contacts at which a Krylov correction uses the tree; above it the
+/// active set is too far from isostatic (see `tree_build`) and the correction takes the
+/// block-Jacobi preconditioner.
+#[cfg(feature = "tree")]
+pub(crate) const TREE_REDUNDANCY_MAX: f64 = 1.1;
+
 /// How far below the convergence criterion a Krylov correction aims: it stops when its
 /// preconditioned residual has fallen by `KRYLOV_MARGIN · c` (c = the criterion of the last
 /// check, converged at c <= 1), at most by 1e-4.
@@ -775,7 +784,10 @@ impl<'a> CdMut<'a> {
         bodies: &mut [super::state::Body],
         iters: u32,
         reduce2: f64,
+        tree_req: bool,
     ) -> u32 {
+        // Without the `tree` feature the tree code below is dead (and compiled out).
+        let tree_req = cfg!(feature = "tree") && tree_req;
         #[inline(always)]
         fn masked(v: [f64; 3], m: u32) -> [f64; 3] {
             [
@@ -793,7 +805,7 @@ impl<'a> CdMut<'a> {
         fn precond(s: &Slot, r: [f64; 3]) -> [f64; 3] {
             let b = s.prep.block();
             let zn = r[0] / b.wnn;
-            match s.kmask {
+            match s.kmask & 0b111 {
                 0b111 => {
                     let det = b.wtt * b.wrr - b.wtr * b.wtr;
                     [
@@ -808,6 +820,9 @@ impl<'a> CdMut<'a> {
             }
         }
         let mut rz = 0.0;
+        // Under the tree preconditioner: fully active contacts owned by awake candidates, and
+        // those candidates (an upper bound on the tree contacts), for the isostatic test.
+        let (mut full, mut owners, mut owner) = (0usize, 0usize, u32::MAX);
         for s in slots.iter_mut() {
             let [pn, pt, m] = s.p;
             let mut mask = 0u32;
@@ -825,12 +840,21 @@ impl<'a> CdMut<'a> {
             if mask == 0 {
                 continue;
             }
+            if tree_req && mask == 0b111 && s.key_lo == s.b && s.im_a > 0.0 {
+                full += 1;
+                if s.a != owner {
+                    owners += 1;
+                    owner = s.a;
+                }
+            }
             let u = Self::local_u(bodies, s);
             let r = masked([-u[0], -u[1], -u[2]], mask);
-            let z = precond(s, r);
             s.kr = r;
-            s.kd = z;
-            rz += dot(r, z);
+            if !tree_req {
+                let z = precond(s, r);
+                s.kd = z;
+                rz += dot(r, z);
+            }
             // The scratch of the bodies the correction acts on starts at zero; no other
             // body's is read or written (an awake disk outside the active set, a sleeping or
             // fixed one: the correction leaves their velocities unchanged).
@@ -838,6 +862,19 @@ impl<'a> CdMut<'a> {
             if s.b_mobile != 0 {
                 bodies[s.b as usize].work = [0.0; WORK];
             }
+        }
+        let tree = tree_req && Self::tree_select(slots, bodies, full, owners);
+        if tree_req {
+            for s in slots.iter_mut() {
+                if s.kmask != 0 && s.kmask & TREE == 0 {
+                    let z = precond(s, s.kr);
+                    s.kd = z;
+                    rz += dot(s.kr, z);
+                }
+            }
+        }
+        if tree {
+            rz += Self::tree_apply(slots, bodies, false);
         }
         if !(rz > 0.0 && rz.is_finite()) {
             return 0;
@@ -899,10 +936,15 @@ impl<'a> CdMut<'a> {
                         s.kx[c] += step;
                         s.kr[c] -= alpha * s.kw[c];
                     }
-                    let z = precond(s, s.kr);
-                    rz_new += dot(s.kr, z);
-                    s.kw = z;
+                    if s.kmask & TREE == 0 {
+                        let z = precond(s, s.kr);
+                        rz_new += dot(s.kr, z);
+                        s.kw = z;
+                    }
                 }
+            }
+            if tree {
+                rz_new += Self::tree_apply(slots, bodies, true);
             }
             if !rz_new.is_finite() || rz_new > 1e6 * rz0 {
                 ok = false;
@@ -951,6 +993,168 @@ impl<'a> CdMut<'a> {
             }
         }
         done
+    }
+
+    /// Tree preconditioner, the isostatic test and the build: true if this correction uses
+    /// the tree (then built by [`Self::tree_build`]), false for block Jacobi (nothing marked).
+    /// `full` counts the fully active contacts owned by awake candidates, `owners` those
+    /// candidates. On a hyperstatic active set (each disk on two or more fully active
+    /// supports, θc well below 90°) the tree puts each disk's load on one support, the CG
+    /// iterates carry a large self-stress (a null-space part of the impulses that the rolling
+    /// bounds then clip) and the correction stalls (docs/cd.md §5); so the tree is used only
+    /// while `full <= TREE_REDUNDANCY_MAX · tree contacts`, tested before the build against
+    /// `owners` (at most one tree contact each) and after it against the contacts built
+    /// (disks that reach no fixed or sleeping body stay out).
+    #[cfg(feature = "tree")]
+    fn tree_select(
+        slots: &mut [Slot],
+        bodies: &mut [super::state::Body],
+        full: usize,
+        owners: usize,
+    ) -> bool {
+        if owners == 0 || full as f64 > TREE_REDUNDANCY_MAX * owners as f64 {
+            return false;
+        }
+        let (nt, nf) = Self::tree_build(slots, bodies);
+        debug_assert!(nf == full && nt <= owners);
+        if nf as f64 > TREE_REDUNDANCY_MAX * nt as f64 {
+            for s in slots.iter_mut() {
+                if s.kmask & TREE != 0 {
+                    s.kmask &= !TREE;
+                    bodies[s.a as usize].work = [0.0; WORK];
+                }
+            }
+            return false;
+        }
+        true
+    }
+
+    /// Without the `tree` feature: never the tree (`CdDef::validate` refuses it).
+    #[cfg(not(feature = "tree"))]
+    fn tree_select(_: &mut [Slot], _: &mut [super::state::Body], _: usize, _: usize) -> bool {
+        false
+    }
+
+    /// Without the `tree` feature: unreachable (`tree_select` is false), compiled to nothing.
+    #[cfg(not(feature = "tree"))]
+    fn tree_apply(_: &mut [Slot], _: &mut [super::state::Body], _: bool) -> f64 {
+        0.0
+    }
+
+    /// Tree preconditioner, the tree (`Preconditioner::Tree`): marks with [`TREE`] one contact
+    /// per awake candidate disk a, among its fully active contacts (`kmask` 0b111) with an
+    /// antagonist b of lower index (the contact list is sorted by the higher index, so these
+    /// are the run of slots whose candidate a owns the key) or fixed or asleep, the most
+    /// upright one (largest n_y, the normal from b to a), provided b is not mobile or is itself
+    /// in the tree. The tree is then a forest rooted at fixed and sleeping bodies, with every
+    /// contact after its parent's in slot order. Membership is flagged in the bodies' scratch
+    /// (`work[0] = 1`), which `tree_apply` overwrites; the scratch of every body of an active
+    /// slot is zero on entry. Returns (tree contacts, fully active contacts owned by awake
+    /// candidates).
+    #[cfg(feature = "tree")]
+    fn tree_build(slots: &mut [Slot], bodies: &mut [super::state::Body]) -> (usize, usize) {
+        let mut nf = 0usize;
+        let mut nt = 0usize;
+        fn commit(
+            slots: &mut [Slot],
+            bodies: &mut [super::state::Body],
+            best: Option<(usize, f64)>,
+        ) {
+            if let Some((k, _)) = best {
+                slots[k].kmask |= TREE;
+                bodies[slots[k].a as usize].work[0] = 1.0;
+            }
+        }
+        let mut best: Option<(usize, f64)> = None;
+        let mut owner = u32::MAX;
+        for k in 0..slots.len() {
+            let (a, b, ny, own) = {
+                let s = &slots[k];
+                // Candidate a owns the key (its antagonist has the lower index, or is a wall).
+                let own = s.key_lo == s.b && s.im_a > 0.0 && s.kmask == 0b111;
+                (s.a, (s.b_mobile != 0).then_some(s.b), s.ny, own)
+            };
+            if !own {
+                continue;
+            }
+            nf += 1;
+            if a != owner {
+                nt += best.is_some() as usize;
+                commit(slots, bodies, best.take());
+                owner = a;
+            }
+            let reaches = b.is_none_or(|b| bodies[b as usize].work[0] != 0.0);
+            if reaches && best.is_none_or(|(_, y)| ny > y) {
+                best = Some((k, ny));
+            }
+        }
+        nt += best.is_some() as usize;
+        commit(slots, bodies, best);
+        (nt, nf)
+    }
+
+    /// Tree preconditioner, the solve: z_T = W_TT⁻¹ r_T = H_T⁻ᵀ M H_T⁻¹ r_T on the contacts
+    /// marked by [`Self::tree_build`] (r in `kr`), exactly. H_T maps the velocities of the tree
+    /// disks to the local velocities of their tree contacts, u = L_a V_a − L_b V_b (`local_u`);
+    /// it is square and block-triangular in slot order. Top-down, V_a = L_a⁻¹ (r + L_b V_b);
+    /// then F = M V; bottom-up, z = L_a⁻ᵀ F_a and F_b += L_bᵀ z (`apply`'s forces). Writes z
+    /// to `kw` (`into_w`) or `kd`, leaves the scratch of every tree disk at zero, and returns
+    /// Σ r · z over the tree contacts.
+    #[cfg(feature = "tree")]
+    fn tree_apply(slots: &mut [Slot], bodies: &mut [super::state::Body], into_w: bool) -> f64 {
+        for s in slots.iter() {
+            if s.kmask & TREE == 0 {
+                continue;
+            }
+            let (nx, ny) = (s.nx, s.ny);
+            let [mut g0, mut g1, mut g2] = s.kr;
+            if s.b_mobile != 0 {
+                let vb = bodies[s.b as usize].work;
+                g0 += nx * vb[0] + ny * vb[1];
+                g1 += -ny * vb[0] + nx * vb[1] + s.rb * vb[2];
+                g2 += vb[2];
+            }
+            // L_a V = g: ω = g_r, n · v = g_n, t · v = g_t + r_a ω, t = (−n_y, n_x).
+            let gt = g1 + s.ra * g2;
+            let w = &mut bodies[s.a as usize].work;
+            w[0] = g0 * nx - gt * ny;
+            w[1] = g0 * ny + gt * nx;
+            w[2] = g2;
+        }
+        for s in slots.iter() {
+            if s.kmask & TREE != 0 {
+                let w = &mut bodies[s.a as usize].work;
+                w[0] /= s.im_a;
+                w[1] /= s.im_a;
+                w[2] /= s.ii_a;
+            }
+        }
+        let mut rz = 0.0;
+        for s in slots.iter_mut().rev() {
+            if s.kmask & TREE == 0 {
+                continue;
+            }
+            let (nx, ny) = (s.nx, s.ny);
+            let f = bodies[s.a as usize].work;
+            bodies[s.a as usize].work = [0.0; WORK];
+            // L_aᵀ z = F: z_t = t · F, z_n = n · F, z_r = F_ω + r_a z_t.
+            let zt = -ny * f[0] + nx * f[1];
+            let z = [nx * f[0] + ny * f[1], zt, f[2] + s.ra * zt];
+            if s.b_mobile != 0 {
+                let w = &mut bodies[s.b as usize].work;
+                w[0] += z[0] * nx - z[1] * ny;
+                w[1] += z[0] * ny + z[1] * nx;
+                w[2] += s.rb * z[1] + z[2];
+            }
+            let r = s.kr;
+            rz += r[0] * z[0] + r[1] * z[1] + r[2] * z[2];
+            if into_w {
+                s.kw = z;
+            } else {
+                s.kd = z;
+            }
+        }
+        rz
     }
 
     /// The Krylov velocity update of one body, V += α w (its scratch w), and w = 0. Only the
@@ -1102,7 +1306,8 @@ impl<'a> CdMut<'a> {
                 // 1 (in the preconditioned norm; the sweeps and the next check decide).
                 let need = KRYLOV_MARGIN * last_c;
                 let reduce2 = (1.0 / (need * need)).clamp(1e-8, 0.25);
-                kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov, reduce2));
+                let tree = sd.preconditioner == super::def::Preconditioner::Tree;
+                kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov, reduce2, tree));
             }
         }
     }
@@ -1808,6 +2013,243 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[cfg(feature = "tree")]
+    /// A deterministic uniform number in [0, 1) for the tests.
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[cfg(feature = "tree")]
+    /// A slot between candidate `a` and antagonist `b` (`None`: a fixed body, index 999) with
+    /// normal angle `ang` from the vertical, as detection makes it (key owned by `a`).
+    fn tree_slot(a: u32, b: Option<u32>, ang: f64, ra: f64, rb: f64, density: f64) -> Slot {
+        tree_slot2(a, b, ang, ra, rb, density, density)
+    }
+
+    #[cfg(feature = "tree")]
+    /// [`tree_slot`] with the antagonist's density `db`.
+    fn tree_slot2(a: u32, b: Option<u32>, ang: f64, ra: f64, rb: f64, da: f64, db: f64) -> Slot {
+        let (im_a, ii_a) = inv_mass(da, ra);
+        let (im_b, ii_b) = if b.is_some() {
+            inv_mass(db, rb)
+        } else {
+            (0.0, 0.0)
+        };
+        let bi = b.unwrap_or(999);
+        Slot {
+            a,
+            b: bi,
+            key_lo: bi,
+            b_mobile: b.is_some() as u32,
+            nx: libm::sin(ang),
+            ny: libm::cos(ang),
+            ra,
+            rb,
+            im_a,
+            ii_a,
+            im_b,
+            ii_b,
+            kmask: 0b111,
+            prep: Block::for_pair(im_a, ii_a, ra, im_b, ii_b, rb).prepare(),
+            ..Slot::ZERO
+        }
+    }
+
+    /// The tree solve is W_TT⁻¹ exactly: applying its z to bodies at rest (`apply`) gives back
+    /// r as the local velocities of the tree contacts (`local_u`), on random forests of unequal
+    /// disks with extra, non-tree contacts; and it leaves the bodies' scratch at zero.
+    #[cfg(feature = "tree")]
+    #[test]
+    fn tree_apply_inverts_the_tree_block() {
+        let mut seed = 99u64;
+        for trial in 0..100 {
+            let nb = 2 + trial % 30;
+            let mut slots = heapless::Vec::<Slot, 128>::new();
+            let r: [f64; 32] = core::array::from_fn(|_| 0.2 + 0.6 * lcg(&mut seed));
+            let dens: [f64; 32] = core::array::from_fn(|_| 0.5 + 2.0 * lcg(&mut seed));
+            for a in 0..nb as u32 {
+                // One fixed support for a few disks, else a lower-index one; a second
+                // contact to another lower disk or to a fixed body, left out of the tree.
+                let parent = if a == 0 || lcg(&mut seed) < 0.15 {
+                    None
+                } else {
+                    Some((lcg(&mut seed) * a as f64) as u32)
+                };
+                let ang = 1.4 * (lcg(&mut seed) - 0.5);
+                let (ai, pi) = (a as usize, parent.map_or(0, |b| b as usize));
+                let mut s = tree_slot2(a, parent, ang, r[ai], r[pi], dens[ai], dens[pi]);
+                s.kmask |= TREE;
+                slots.push(s).unwrap();
+                if a > 0 && lcg(&mut seed) < 0.5 {
+                    let other = (lcg(&mut seed) * a as f64) as u32;
+                    let o = other as usize;
+                    let extra =
+                        tree_slot2(a, Some(other), ang + 0.8, r[ai], r[o], dens[ai], dens[o]);
+                    slots.push(extra).unwrap();
+                }
+            }
+            for s in slots.iter_mut() {
+                s.kr = core::array::from_fn(|_| lcg(&mut seed) - 0.5);
+            }
+            let mut bodies = [Body::ZERO; 32];
+            let rz = CdMut::tree_apply(&mut slots, &mut bodies, true);
+            assert!(
+                bodies.iter().all(|b| b.work == [0.0; WORK]),
+                "scratch left dirty"
+            );
+            let mut v = [Body::ZERO; 32];
+            let mut rz_check = 0.0;
+            for s in slots.iter().filter(|s| s.kmask & TREE != 0) {
+                CdMut::apply(&mut v, s, s.kw);
+                rz_check += s.kr.iter().zip(s.kw).map(|(r, z)| r * z).sum::<f64>();
+            }
+            assert!((rz - rz_check).abs() <= 1e-12 * rz_check.abs().max(1.0));
+            for (k, s) in slots
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.kmask & TREE != 0)
+            {
+                let u = CdMut::local_u(&v, s);
+                for (c, (u, r)) in u.iter().zip(s.kr).enumerate() {
+                    assert!(
+                        (u - r).abs() < 1e-9 * (1.0 + r.abs()),
+                        "trial {trial} slot {k} component {c}: {u} vs {r}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// The tree takes, per candidate, the most upright fully active contact whose antagonist
+    /// is fixed or already in the tree; a disk supported only by disks outside the tree, only
+    /// by a contact at the rolling bound, or asleep (zero inverse mass) stays out.
+    #[cfg(feature = "tree")]
+    #[test]
+    fn tree_build_picks_upright_reachable_supports() {
+        let mut slots = [
+            // disk 0 on the base (fixed), two contacts: the upright one (0.1 rad) wins.
+            tree_slot(0, None, 0.6, 0.5, 0.5, 1.0),
+            tree_slot(0, None, 0.1, 0.5, 0.5, 1.0),
+            // disk 1: its only contact (to 0) is at the rolling bound: out.
+            Slot {
+                kmask: 0b011,
+                ..tree_slot(1, Some(0), 0.0, 0.5, 0.5, 1.0)
+            },
+            // disk 2 on disk 1 (out of the tree) and, less upright, on disk 0: 2 -> 0.
+            tree_slot(2, Some(1), 0.0, 0.5, 0.5, 1.0),
+            tree_slot(2, Some(0), 0.5, 0.5, 0.5, 1.0),
+            // disk 3 only on disk 1: out.
+            tree_slot(3, Some(1), 0.0, 0.5, 0.5, 1.0),
+            // disk 4 asleep (zero inverse mass in its slot): out.
+            Slot {
+                im_a: 0.0,
+                ii_a: 0.0,
+                ..tree_slot(4, None, 0.0, 0.5, 0.5, 1.0)
+            },
+        ];
+        let mut bodies = [Body::ZERO; 5];
+        CdMut::tree_build(&mut slots, &mut bodies);
+        let tree: heapless::Vec<usize, 8> = (0..slots.len())
+            .filter(|&k| slots[k].kmask & TREE != 0)
+            .collect();
+        assert_eq!(tree.as_slice(), &[1, 4]);
+        assert_eq!(bodies[0].work[0], 1.0);
+        assert_eq!(bodies[2].work[0], 1.0);
+        for k in [1, 3, 4] {
+            assert_eq!(bodies[k].work[0], 0.0, "disk {k}");
+        }
+    }
+
+    #[cfg(feature = "tree")]
+    /// A contact carrying load with rolling blocked (fully active): p_n = 1, closed.
+    fn loaded(mut s: Slot) -> Slot {
+        s.p = [1.0, 0.0, 0.0];
+        s.law = Law {
+            k_roll: 1e3,
+            mu_s: f64::INFINITY,
+        };
+        s
+    }
+
+    #[cfg(feature = "tree")]
+    /// Bodies moving (a mobile disk per index) so the correction has work to do.
+    fn moving(n: usize) -> [Body; 4] {
+        let mut b = [Body::ZERO; 4];
+        for (k, b) in b.iter_mut().enumerate().take(n) {
+            b.vx = 0.3 - 0.2 * k as f64;
+            b.vy = -1.0 + 0.1 * k as f64;
+            b.w = 0.2 * (k as f64 - 1.0);
+        }
+        b
+    }
+
+    /// On a chain of single supports (fixed, 0, 1, 2: isostatic) the tree is the whole active
+    /// set, so the tree-preconditioned correction is W⁻¹ and stops after one iteration with
+    /// every local velocity zero; block Jacobi needs more.
+    #[cfg(feature = "tree")]
+    #[test]
+    fn krylov_with_the_tree_solves_an_isostatic_chain_in_one_iteration() {
+        let chain = [
+            loaded(tree_slot(0, None, 0.2, 0.5, 0.5, 1.0)),
+            loaded(tree_slot(1, Some(0), -0.4, 0.4, 0.5, 1.0)),
+            loaded(tree_slot(2, Some(1), 0.5, 0.6, 0.4, 1.0)),
+        ];
+        for (tree, max_iters) in [(true, 1), (false, 60)] {
+            let mut slots = chain;
+            let mut bodies = moving(3);
+            let iters = CdMut::krylov(&mut slots, &mut bodies, 60, 1e-8, tree);
+            assert!(
+                iters >= 1 && iters <= max_iters,
+                "tree {tree}: {iters} iterations"
+            );
+            if tree {
+                assert!(slots.iter().all(|s| s.kmask & TREE != 0));
+                for s in &slots {
+                    let u = CdMut::local_u(&bodies, s);
+                    assert!(u.iter().all(|x| x.abs() < 1e-12), "{u:?}");
+                }
+            } else {
+                assert!(iters > 1, "block Jacobi is not exact on a chain");
+            }
+        }
+    }
+
+    /// On a hyperstatic active set (a disk in the pocket of two fixed disks, another on it:
+    /// three fully active contacts, two owners) the isostatic test rules the tree out, and the
+    /// correction is block Jacobi's to the bit.
+    #[cfg(feature = "tree")]
+    #[test]
+    fn krylov_falls_back_to_block_jacobi_on_a_hyperstatic_set() {
+        let pocket = [
+            loaded(tree_slot(0, None, -0.5, 0.5, 0.5, 1.0)),
+            loaded(tree_slot(0, None, 0.5, 0.5, 0.5, 1.0)),
+            loaded(tree_slot(1, Some(0), 0.1, 0.5, 0.5, 1.0)),
+        ];
+        let run = |tree: bool| {
+            let mut slots = pocket;
+            let mut bodies = moving(2);
+            let iters = CdMut::krylov(&mut slots, &mut bodies, 60, 1e-8, tree);
+            (iters, slots, bodies)
+        };
+        let (ti, ts, tb) = run(true);
+        let (ji, js, jb) = run(false);
+        assert!(ti > 0 && ti == ji);
+        assert!(ts.iter().all(|s| s.kmask & TREE == 0));
+        for (t, j) in ts.iter().zip(&js) {
+            assert_eq!(t.p.map(f64::to_bits), j.p.map(f64::to_bits));
+        }
+        for (t, j) in tb.iter().zip(&jb) {
+            assert_eq!(
+                [t.vx, t.vy, t.w].map(f64::to_bits),
+                [j.vx, j.vy, j.w].map(f64::to_bits)
+            );
+            assert_eq!(t.work, [0.0; WORK], "scratch left dirty");
         }
     }
 }

@@ -95,6 +95,10 @@ pub struct StressArgs {
     /// of its load (default: the kernel's, `SolverDef::wake`).
     #[arg(long = "cd-wake", value_name = "FRACTION")]
     pub wake: Option<f64>,
+    /// CD solver of every case: preconditioner of the Krylov correction (default: the
+    /// kernel's, `SolverDef::preconditioner`).
+    #[arg(long = "cd-precond", value_name = "KIND", value_enum)]
+    pub preconditioner: Option<crate::cd::Precond>,
 }
 
 impl StressArgs {
@@ -119,6 +123,9 @@ impl StressArgs {
         }
         if let Some(v) = self.wake {
             d.solver.wake = v;
+        }
+        if let Some(v) = self.preconditioner {
+            d.solver.preconditioner = v.into();
         }
         d
     }
@@ -199,6 +206,7 @@ mod tests {
         assert_eq!(d.solver.stall_sweeps, 50);
         assert_eq!(d.solver.krylov_growth, 3);
         assert_eq!(d.solver.projection_sweeps, 200);
+        assert_eq!(d.solver.preconditioner, granbed::cd::Preconditioner::Tree);
         // A case's own definition keeps its other fields (the micrometre scene's dt).
         let tiny = granbed::scenes::micrometre();
         let t = a.tune(tiny);
