@@ -14,6 +14,7 @@
 //!   `GRANBED_BENCH_KRYLOV_GROWTH`, `GRANBED_BENCH_CHECK`, `GRANBED_BENCH_MAX_FACTOR`: override
 //!   those `SolverDef` fields (and `GRANBED_BENCH_SLEEP`, `GRANBED_BENCH_SLEEP_SPEED`,
 //!   `GRANBED_BENCH_WAKE`: `sleep_steps`, `sleep_speed`, `wake`);
+//! - `GRANBED_BENCH_PRECOND` (`jacobi`, the default, or `tree`): `SolverDef::preconditioner`;
 //! - `GRANBED_BENCH_TOUCH`: `CdDef::touch` for `step` and `deposit` (default 1e-6);
 //! - `GRANBED_BENCH_PROJECTION`: `CdDef::projection` (default 1e-2; 0 = off),
 //!   `GRANBED_BENCH_CLOSING` (`frictionless`, the default, or `full`): `CdDef::closing`, and

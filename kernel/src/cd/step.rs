@@ -1958,38 +1958,13 @@ mod tests {
     #[test]
     fn block_is_the_response_of_apply() {
         let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = || lcg(&mut seed);
         for trial in 0..200 {
             let ang = 6.3 * rnd();
             let (ra, rb) = (0.3 + 0.4 * rnd(), 0.3 + 0.4 * rnd());
             let b_mobile = trial % 3 != 0;
             let density = 0.5 + rnd();
-            let (im_a, ii_a) = inv_mass(density, ra);
-            let (im_b, ii_b) = if b_mobile {
-                inv_mass(density, rb)
-            } else {
-                (0.0, 0.0)
-            };
-            let s = Slot {
-                a: 0,
-                b: 1,
-                b_mobile: b_mobile as u32,
-                nx: libm::sin(ang),
-                ny: libm::cos(ang),
-                ra,
-                rb,
-                im_a,
-                ii_a,
-                im_b,
-                ii_b,
-                prep: Block::for_pair(im_a, ii_a, ra, im_b, ii_b, rb).prepare(),
-                ..Slot::ZERO
-            };
+            let s = pair_slot(0, b_mobile.then_some(1), ang, ra, rb, density, density);
             let mut bodies = [Body::ZERO; 2];
             bodies[0].vx = rnd() - 0.5;
             bodies[0].w = rnd() - 0.5;
@@ -2016,7 +1991,6 @@ mod tests {
         }
     }
 
-    #[cfg(feature = "tree")]
     /// A deterministic uniform number in [0, 1) for the tests.
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
@@ -2029,12 +2003,13 @@ mod tests {
     /// A slot between candidate `a` and antagonist `b` (`None`: a fixed body, index 999) with
     /// normal angle `ang` from the vertical, as detection makes it (key owned by `a`).
     fn tree_slot(a: u32, b: Option<u32>, ang: f64, ra: f64, rb: f64, density: f64) -> Slot {
-        tree_slot2(a, b, ang, ra, rb, density, density)
+        pair_slot(a, b, ang, ra, rb, density, density)
     }
 
-    #[cfg(feature = "tree")]
-    /// [`tree_slot`] with the antagonist's density `db`.
-    fn tree_slot2(a: u32, b: Option<u32>, ang: f64, ra: f64, rb: f64, da: f64, db: f64) -> Slot {
+    /// A slot between candidate `a` and antagonist `b` (`None`: a fixed body, index 999) with
+    /// normal angle `ang` from the vertical and densities `da`, `db`, fully active, as
+    /// detection makes it (key owned by `a`).
+    fn pair_slot(a: u32, b: Option<u32>, ang: f64, ra: f64, rb: f64, da: f64, db: f64) -> Slot {
         let (im_a, ii_a) = inv_mass(da, ra);
         let (im_b, ii_b) = if b.is_some() {
             inv_mass(db, rb)
@@ -2083,14 +2058,14 @@ mod tests {
                 };
                 let ang = 1.4 * (lcg(&mut seed) - 0.5);
                 let (ai, pi) = (a as usize, parent.map_or(0, |b| b as usize));
-                let mut s = tree_slot2(a, parent, ang, r[ai], r[pi], dens[ai], dens[pi]);
+                let mut s = pair_slot(a, parent, ang, r[ai], r[pi], dens[ai], dens[pi]);
                 s.kmask |= TREE;
                 slots.push(s).unwrap();
                 if a > 0 && lcg(&mut seed) < 0.5 {
                     let other = (lcg(&mut seed) * a as f64) as u32;
                     let o = other as usize;
                     let extra =
-                        tree_slot2(a, Some(other), ang + 0.8, r[ai], r[o], dens[ai], dens[o]);
+                        pair_slot(a, Some(other), ang + 0.8, r[ai], r[o], dens[ai], dens[o]);
                     slots.push(extra).unwrap();
                 }
             }
