@@ -28,7 +28,8 @@
 use crate::Input;
 use kernel::cd::snapshot as cds;
 use kernel::cd::{
-    Body, CdContact, ClosingLaw, Preconditioner, RollingRadius, RunSummary, SettleDef, Slot, SolverDef, SweepOrder,
+    Body, CdContact, ClosingLaw, Preconditioner, RollingRadius, RunSummary, SettleDef, Slot,
+    SolverDef, SweepOrder,
 };
 use kernel::{
     BedDef, BedMut, BedRef, BedState, Bottom, CdDef, CdLayout, CdMut, CdRef, CdState, Disk, Error,
@@ -247,8 +248,8 @@ fn fuzz_def(inp: &mut Input<'_>, d: &mut CdDef) {
             31 => d.solver.sleep_speed = inp.f64(),
             32 => d.solver.wake = inp.f64(),
             33 => {
-                d.solver.preconditioner = [Preconditioner::BlockJacobi, Preconditioner::Tree]
-                    [(inp.u8() % 2) as usize]
+                d.solver.preconditioner =
+                    [Preconditioner::BlockJacobi, Preconditioner::Tree][(inp.u8() % 2) as usize]
             }
             _ => {
                 // Paper-like variations that stay valid: theta 1, mu_s finite, sleeping on.

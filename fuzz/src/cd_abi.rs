@@ -492,6 +492,9 @@ fn restore_fresh(bytes: &[u8], cap: usize, ccap: usize) -> Option<Live> {
 
 /// A call of the replayed log (the calls that make the bed; snapshots and copies are not in
 /// it, they must be invisible).
+// `SetDef` holds a whole `GbCdDef` (216 bytes): a replay log of at most a few hundred calls
+// stays small, and `Copy` keeps the replay simple, so no boxing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug)]
 enum Call {
     Deposit(usize),
