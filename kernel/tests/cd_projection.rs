@@ -21,8 +21,11 @@ use granbed::{BedDef, CdDef};
 /// 0x9405_778D_3001_3B6C, granbed 0.1's; re-pinned in session 6, when the Krylov correction
 /// learned to stop once the step's criterion is met with a margin (`step.rs`,
 /// `KRYLOV_MARGIN`): this scene with the projection off runs Krylov corrections, the golden
-/// scene with the projection on does not (its hash did not move).
-const GOLDEN_CD_HASH_V01: u64 = 0xCC11_2827_3549_89A4;
+/// scene with the projection on does not (its hash did not move); re-pinned in session 20
+/// (before: 0xCC11_2827_3549_89A4), when a Krylov correction after which no check beats the
+/// criterion before it began to be rejected (`step.rs`, `KRYLOV_STRIKES`; docs/stability.md
+/// finding 21).
+const GOLDEN_CD_HASH_V01: u64 = 0x1D29_4FE5_210B_C2AA;
 
 fn legacy() -> CdDef {
     CdDef {

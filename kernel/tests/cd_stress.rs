@@ -314,6 +314,25 @@ fn theta_c_90_deposition_passes_every_check() {
 }
 
 #[test]
+#[cfg_attr(miri, ignore = "a CD deposition of 300 disks")]
+fn theta_c_80_deposition_of_300_disks_passes_every_check() {
+    // docs/stability.md finding 21: this deposition (width 32, seed 1, tolerance 1e-4) once
+    // blew up at step 3835. Thirty Krylov corrections in that step each left the criterion
+    // about 60 times higher, the impulses reached 1e26 m̄ g Δt, and the bed ended with
+    // overlaps of 0.1 d. A correction that does not pay off is now rejected, and two
+    // rejections end the corrections of a step (`step.rs`, `KRYLOV_STRIKES`).
+    let def = BedDef {
+        seed: 1,
+        ..bed(32.0, 80.0)
+    };
+    let mut cd = CdDef::default();
+    cd.solver.tolerance = 1e-4;
+    let (h, rec) = deposition_passes(&def, &cd, 300);
+    assert!(rec.steps > 3000, "{rec:?}");
+    assert_eq!(h.cst.counters().unconverged_steps, rec.unconverged);
+}
+
+#[test]
 fn theta_c_0_and_mu_r_tiny_depositions_pass_every_check() {
     // θc = 0 exactly (the paper's perfect-crystal limit) and θc = 0.01° (μ_r 1.7e-4). Before
     // the position projection and the frictionless closing step (docs/cd.md §3, §4) these

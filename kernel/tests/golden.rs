@@ -175,8 +175,8 @@ pub const GOLDEN_CD_EXTRA_STEPS: usize = 10;
 /// the test prints the new constant, ready to paste (the commit says why).
 #[cfg(feature = "cd")]
 pub const GOLDEN_CD: GoldenCd = GoldenCd {
-    hash: 0xBCD9_DBF9_3E8C_F9E0,
-    snapshot_fnv: 0x09EE_829E_DD70_25FD,
+    hash: 0xAB6E_55BA_AEBC_C5E6,
+    snapshot_fnv: 0xDE95_B889_C7B5_F988,
 };
 
 /// Pinned values of the golden CD scene.

@@ -94,6 +94,7 @@ fn tiny_stress_run_gives_a_row_per_case() {
             "pocket",
             "edges",
             "theta90",
+            "theta80",
         ]
         .contains(&case.as_str())
         {

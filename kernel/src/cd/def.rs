@@ -139,7 +139,9 @@ pub struct SolverDef {
     /// the current active set, run after every `krylov_every` sweeps of a step that has not
     /// converged (default 1000; 0 = off). Each iteration costs about two sweeps; the solve
     /// stops early, once its residual has fallen 16 times below what the step's criterion
-    /// needs, and at most by 1e-4. See `docs/cd.md` §5.
+    /// needs, and at most by 1e-4. A correction after which no check beats the criterion
+    /// before it is rejected (the next slot is left to the sweeps), and after two rejections
+    /// a step makes no more corrections. See `docs/cd.md` §5.
     pub krylov: u32,
     /// Sweeps before the first Krylov correction of a step (default 10, >= 1).
     pub krylov_every: u32,

@@ -21,7 +21,9 @@
 //!    max_a e_a <= max_factor tol g h, on a stall (then with the best checked iterate), or at the
 //!    sweep cap. After `krylov_every` sweeps, and then at intervals growing by `krylov_growth`,
 //!    a conjugate-gradient correction on the sticking set (`krylov`) removes the slow, smooth
-//!    error that Gauss–Seidel leaves in welded networks.
+//!    error that Gauss–Seidel leaves in welded networks; a correction after which no check
+//!    beats the criterion before it is rejected, and two rejections end the corrections for
+//!    the step (`KRYLOV_STRIKES`).
 //! 5. **Positions**: X_{k+1} = X_pred + θ h V_{k+1} (and the same for the rotation angle and the
 //!    displacement accumulators), x wrapped into [0, width), grid rebuilt, contacts stored.
 
@@ -82,6 +84,13 @@ pub(crate) const TREE_REDUNDANCY_MAX: f64 = 1.1;
 /// preconditioned residual has fallen by `KRYLOV_MARGIN · c` (c = the criterion of the last
 /// check, converged at c <= 1), at most by 1e-4.
 const KRYLOV_MARGIN: f64 = 16.0;
+
+/// Safeguard of the Krylov corrections: a correction is rejected when no check between it and
+/// the next correction slot falls below the criterion of the check before it; that slot is
+/// then left to the sweeps, and after this many rejections in one step the corrections stop
+/// for the rest of it (docs/stability.md finding 21). With 1 instead of 2, depositions of 300
+/// disks at θc = 60–85° took about 10 % more CPU (20 runs each).
+const KRYLOV_STRIKES: u32 = 2;
 
 /// Static cold start: two supports share a disk's load by their normal impulses only when
 /// their normals are at least 30° apart (|n1 × n2| >= sin 30°); closer normals would need
@@ -1244,6 +1253,11 @@ impl<'a> CdMut<'a> {
         let mut next_krylov = interval;
         let mut kry = 0u32;
         let mut last_c = f64::INFINITY;
+        // Safeguard of the Krylov corrections (docs/stability.md finding 21): the criterion of
+        // the last check before the pending correction (NaN: none pending), whether a check
+        // since then fell below it, and how many checks there were.
+        let mut pending = f64::NAN;
+        let (mut improved, mut checks_since, mut rejected) = (false, 0u32, 0u32);
         loop {
             let check =
                 (sweeps + 1).is_multiple_of(sd.check_interval) || sweeps + 1 == sd.max_sweeps;
@@ -1281,6 +1295,8 @@ impl<'a> CdMut<'a> {
                 }
                 let c = (res / sd.tolerance).max(res_max / (sd.max_factor * sd.tolerance));
                 last_c = c;
+                checks_since += 1;
+                improved |= c < pending;
                 if sweeps >= 10 && c < kept.0 {
                     kept = (c, res, res_max);
                     for s in slots.iter_mut() {
@@ -1302,12 +1318,30 @@ impl<'a> CdMut<'a> {
             if sd.krylov > 0 && sweeps == next_krylov {
                 interval = interval.saturating_mul(sd.krylov_growth);
                 next_krylov = sweeps.saturating_add(interval);
-                // Enough to bring the criterion of the last check a factor KRYLOV_MARGIN below
-                // 1 (in the preconditioned norm; the sweeps and the next check decide).
-                let need = KRYLOV_MARGIN * last_c;
-                let reduce2 = (1.0 / (need * need)).clamp(1e-8, 0.25);
-                let tree = sd.preconditioner == super::def::Preconditioner::Tree;
-                kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov, reduce2, tree));
+                if !pending.is_nan() && checks_since > 0 && !improved {
+                    // Rejected (docs/stability.md finding 21): no check since the last
+                    // correction fell below the criterion before it, so this slot is left to
+                    // the sweeps, and after KRYLOV_STRIKES rejections the corrections stop
+                    // for the rest of the step. Unguarded, on a 300-disk bed at θc = 80°
+                    // thirty corrections in one step each raised the criterion about 60
+                    // times (the projection onto the cones of an iterate far off the active
+                    // set), the impulses reached 1e26 m̄ g Δt and the step ended with 290
+                    // disks clamped and overlaps of 0.1 d.
+                    rejected += 1;
+                    pending = f64::NAN;
+                    if rejected >= KRYLOV_STRIKES {
+                        next_krylov = u32::MAX;
+                    }
+                } else {
+                    // Enough to bring the criterion of the last check a factor KRYLOV_MARGIN
+                    // below 1 (in the preconditioned norm; the sweeps and the next check
+                    // decide).
+                    let need = KRYLOV_MARGIN * last_c;
+                    let reduce2 = (1.0 / (need * need)).clamp(1e-8, 0.25);
+                    let tree = sd.preconditioner == super::def::Preconditioner::Tree;
+                    kry = kry.saturating_add(Self::krylov(slots, bodies, sd.krylov, reduce2, tree));
+                    (pending, improved, checks_since) = (last_c, false, 0);
+                }
             }
         }
     }

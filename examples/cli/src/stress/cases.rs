@@ -488,6 +488,19 @@ pub fn all() -> Vec<Case> {
             run: |a| deposition(&bed(a.width, 90.0), &a.cd(), a.disks, rho_note),
         },
         Case {
+            name: "theta80",
+            what: "CD deposition at theta_c = 80, 3 x --disks disks, width 2 x --width, seed 1, tolerance 1e-4 (by default the 300-disk bed of docs/stability.md finding 21)",
+            run: |a| {
+                let def = BedDef {
+                    seed: 1,
+                    ..bed(2.0 * a.width, 80.0)
+                };
+                let mut cd = a.cd();
+                cd.solver.tolerance = 1e-4;
+                deposition(&def, &cd, 3 * a.disks, rho_note)
+            },
+        },
+        Case {
             name: "column_w2",
             what: "tall narrow column, periodic width 2 d, theta_c 30",
             run: |a| deposition(&bed(2.0, 30.0), &a.cd(), a.column_disks, rho_note),
