@@ -317,9 +317,9 @@ fn theta_c_90_deposition_passes_every_check() {
 #[cfg_attr(miri, ignore = "a CD deposition of 300 disks")]
 fn theta_c_80_deposition_of_300_disks_passes_every_check() {
     // docs/stability.md finding 21: this deposition (width 32, seed 1, tolerance 1e-4) once
-    // blew up at step 3835. Thirty Krylov corrections in that step each left the criterion
-    // about 60 times higher, the impulses reached 1e26 m̄ g Δt, and the bed ended with
-    // overlaps of 0.1 d. A correction that does not pay off is now rejected, and two
+    // blew up at step 3835. Thirty Krylov corrections in that step left the criterion up to
+    // 130 times higher than before each, the impulses reached 1e26 (kernel units), and the
+    // bed ended with overlaps of 0.1 d. A correction that does not pay off is now rejected, and two
     // rejections end the corrections of a step (`step.rs`, `KRYLOV_STRIKES`).
     let def = BedDef {
         seed: 1,

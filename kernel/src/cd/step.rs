@@ -1323,10 +1323,10 @@ impl<'a> CdMut<'a> {
                     // correction fell below the criterion before it, so this slot is left to
                     // the sweeps, and after KRYLOV_STRIKES rejections the corrections stop
                     // for the rest of the step. Unguarded, on a 300-disk bed at θc = 80°
-                    // thirty corrections in one step each raised the criterion about 60
-                    // times (the projection onto the cones of an iterate far off the active
-                    // set), the impulses reached 1e26 m̄ g Δt and the step ended with 290
-                    // disks clamped and overlaps of 0.1 d.
+                    // thirty corrections in one step left the criterion ×2.9, ×1.8, then
+                    // every other one ×60–130 (the projection onto the cones of an iterate
+                    // far off the active set), the impulses reached 1e26 (kernel units) and
+                    // the step ended with 290 disks clamped and overlaps of 0.1 d.
                     rejected += 1;
                     pending = f64::NAN;
                     if rejected >= KRYLOV_STRIKES {
